@@ -1,0 +1,145 @@
+"""Force kernels: the pair loop over the flat Verlet list, and the per-particle pass that
+adds gravity and wall contacts and gathers each particle's pair forces in a fixed order
+(no atomics, so the sums do not depend on the number of threads)."""
+import math
+
+from numba import prange
+
+from ._jit import parallel_kernel
+from .contact import contact_force
+from .walls import wall_contact
+
+# rows of the per-particle scalar array ``scal``
+RADIUS, MASS, INV_MASS, INV_INERTIA = 0, 1, 2, 3
+N_SCALARS = 4
+
+
+@parallel_kernel
+def pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
+    """Contact force of every listed pair on its first particle.
+
+    Writes pf (3, P): force on i [N] (j gets -pf); pt (3, P): n x F_t [N], the torque on each
+    body being its lever arm (r - delta/2) times pt; pdel (P,): overlap [m], 0 when apart;
+    hist (3, P): tangential springs [m], updated in place.
+    """
+    kn, kt, gn, gt, mu = par[0], par[1], par[2], par[3], par[4]
+    for p in prange(pi.shape[0]):
+        i = pi[p]
+        j = pj[p]
+        dx = pos[0, j] - pos[0, i]
+        dy = pos[1, j] - pos[1, i]
+        dz = pos[2, j] - pos[2, i]
+        d2 = dx * dx + dy * dy + dz * dz
+        rs = rad[i] + rad[j]
+        if d2 >= rs * rs:
+            pdel[p] = 0.0
+            for c in range(3):
+                hist[c, p] = 0.0
+                pf[c, p] = 0.0
+                pt[c, p] = 0.0
+            continue
+        dist = math.sqrt(d2)
+        nx = dx / dist
+        ny = dy / dist
+        nz = dz / dist
+        delta = rs - dist
+        ai = rad[i] - 0.5 * delta
+        aj = rad[j] - 0.5 * delta
+        wx = ai * omg[0, i] + aj * omg[0, j]
+        wy = ai * omg[1, i] + aj * omg[1, j]
+        wz = ai * omg[2, i] + aj * omg[2, j]
+        vcx = vel[0, i] - vel[0, j] + wy * nz - wz * ny
+        vcy = vel[1, i] - vel[1, j] + wz * nx - wx * nz
+        vcz = vel[2, i] - vel[2, j] + wx * ny - wy * nx
+        fn, ftx, fty, ftz, sx, sy, sz = contact_force(
+            nx, ny, nz, delta, vcx, vcy, vcz, hist[0, p], hist[1, p], hist[2, p],
+            kn, kt, gn, gt, mu, dt_spring)
+        hist[0, p] = sx
+        hist[1, p] = sy
+        hist[2, p] = sz
+        pf[0, p] = ftx - fn * nx
+        pf[1, p] = fty - fn * ny
+        pf[2, p] = ftz - fn * nz
+        pt[0, p] = ny * ftz - nz * fty
+        pt[1, p] = nz * ftx - nx * ftz
+        pt[2, p] = nx * fty - ny * ftx
+        pdel[p] = delta
+
+
+@parallel_kernel
+def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
+                    wtype, wpar, whist, wdel, par, gravity, dt_spring, half_kick):
+    """Total force and torque on every particle, then (if half_kick > 0) v += half_kick*F/m.
+
+    Gravity m*g, every wall contact (same law, lever arm r - delta), the particle's own pairs
+    (start) and the pairs where it is second (rstart/rpair), summed in that fixed order.
+    wdel (W, N) receives the wall overlaps [m]; whist (W, 3, N) the wall springs.
+    """
+    kn, kt, gn, gt, mu = par[0], par[1], par[2], par[3], par[4]
+    nwall = wtype.shape[0]
+    for i in prange(pos.shape[1]):
+        r = scal[RADIUS, i]
+        m = scal[MASS, i]
+        fx = m * gravity[0]
+        fy = m * gravity[1]
+        fz = m * gravity[2]
+        tx = 0.0
+        ty = 0.0
+        tz = 0.0
+        for p in range(start[i], start[i + 1]):
+            fx += pf[0, p]
+            fy += pf[1, p]
+            fz += pf[2, p]
+            a = r - 0.5 * pdel[p]
+            tx += a * pt[0, p]
+            ty += a * pt[1, p]
+            tz += a * pt[2, p]
+        for q in range(rstart[i], rstart[i + 1]):
+            p = rpair[q]
+            fx -= pf[0, p]
+            fy -= pf[1, p]
+            fz -= pf[2, p]
+            a = r - 0.5 * pdel[p]
+            tx += a * pt[0, p]
+            ty += a * pt[1, p]
+            tz += a * pt[2, p]
+        for w in range(nwall):
+            delta, nx, ny, nz = wall_contact(wtype[w], wpar[w], pos[0, i], pos[1, i], pos[2, i], r)
+            if delta <= 0.0:
+                wdel[w, i] = 0.0
+                whist[w, 0, i] = 0.0
+                whist[w, 1, i] = 0.0
+                whist[w, 2, i] = 0.0
+                continue
+            a = r - delta
+            vcx = vel[0, i] + a * (omg[1, i] * nz - omg[2, i] * ny)
+            vcy = vel[1, i] + a * (omg[2, i] * nx - omg[0, i] * nz)
+            vcz = vel[2, i] + a * (omg[0, i] * ny - omg[1, i] * nx)
+            fn, ftx, fty, ftz, sx, sy, sz = contact_force(
+                nx, ny, nz, delta, vcx, vcy, vcz, whist[w, 0, i], whist[w, 1, i], whist[w, 2, i],
+                kn, kt, gn, gt, mu, dt_spring)
+            whist[w, 0, i] = sx
+            whist[w, 1, i] = sy
+            whist[w, 2, i] = sz
+            wdel[w, i] = delta
+            fx += ftx - fn * nx
+            fy += fty - fn * ny
+            fz += ftz - fn * nz
+            tx += a * (ny * ftz - nz * fty)
+            ty += a * (nz * ftx - nx * ftz)
+            tz += a * (nx * fty - ny * ftx)
+        frc[0, i] = fx
+        frc[1, i] = fy
+        frc[2, i] = fz
+        trq[0, i] = tx
+        trq[1, i] = ty
+        trq[2, i] = tz
+        if half_kick > 0.0:
+            im = half_kick * scal[INV_MASS, i]
+            ii = half_kick * scal[INV_INERTIA, i]
+            vel[0, i] += im * fx
+            vel[1, i] += im * fy
+            vel[2, i] += im * fz
+            omg[0, i] += ii * tx
+            omg[1, i] += ii * ty
+            omg[2, i] += ii * tz

@@ -1,0 +1,123 @@
+"""The time loop, entirely in numba: velocity Verlet (kick-drift-kick), second order.
+
+One step: v += dt/2 F/m (and omega += dt/2 T/I); x += dt v; scan (crossings of the recording
+plane, re-feeding, displacement since the last neighbour build); rebuild the Verlet list if any
+particle moved more than skin/2; pair forces at the new positions with the half-step
+velocities; per-particle sums; v += dt/2 F/m.  Free fall is integrated exactly.
+"""
+import numpy as np
+from numba import prange
+
+from ._jit import kernel, parallel_kernel
+from .forces import INV_INERTIA, INV_MASS, RADIUS, pair_forces, particle_forces
+from .neighbours import rebuild
+
+N_EVENT_FIELDS = 7   # t, x, y, vx, vy, vz, direction (+1 upward, -1 downward)
+
+
+@parallel_kernel
+def kick_drift(pos, vel, omg, frc, trq, scal, zprev, dt):
+    """Half kick with the current forces, then a full drift; zprev keeps z before the drift."""
+    h = 0.5 * dt
+    for i in prange(pos.shape[1]):
+        im = h * scal[INV_MASS, i]
+        ii = h * scal[INV_INERTIA, i]
+        for c in range(3):
+            vel[c, i] += im * frc[c, i]
+            omg[c, i] += ii * trq[c, i]
+        zprev[i] = pos[2, i]
+        for c in range(3):
+            pos[c, i] += dt * vel[c, i]
+
+
+@kernel
+def _clear_history(i, start, rstart, rpair, hist, whist):
+    for p in range(start[i], start[i + 1]):
+        hist[0, p] = 0.0
+        hist[1, p] = 0.0
+        hist[2, p] = 0.0
+    for q in range(rstart[i], rstart[i + 1]):
+        p = rpair[q]
+        hist[0, p] = 0.0
+        hist[1, p] = 0.0
+        hist[2, p] = 0.0
+    for w in range(whist.shape[0]):
+        for c in range(3):
+            whist[w, c, i] = 0.0
+
+
+@kernel
+def scan(t, dt, pos, vel, ids, xref, zprev, zc, refeed_below, refeed_shift,
+         start, rstart, rpair, hist, whist, ev_f, ev_i, nev):
+    """Record crossings of z = zc, re-feed particles below refeed_below, and return
+    (max squared displacement since the last build [m^2], ev_f, ev_i, nev)."""
+    maxd2 = 0.0
+    for i in range(pos.shape[1]):
+        z = pos[2, i]
+        z0 = zprev[i]
+        if (z0 > zc and z <= zc) or (z0 <= zc and z > zc):
+            if nev == ev_i.shape[0]:
+                grown_f = np.empty((2 * nev + 16, ev_f.shape[1]))
+                grown_i = np.empty(2 * nev + 16, dtype=np.int64)
+                grown_f[:nev] = ev_f[:nev]
+                grown_i[:nev] = ev_i[:nev]
+                ev_f = grown_f
+                ev_i = grown_i
+            frac = (z0 - zc) / (z0 - z)              # fraction of the step before the crossing
+            back = (1.0 - frac) * dt
+            ev_f[nev, 0] = t + frac * dt
+            ev_f[nev, 1] = pos[0, i] - back * vel[0, i]
+            ev_f[nev, 2] = pos[1, i] - back * vel[1, i]
+            ev_f[nev, 3] = vel[0, i]
+            ev_f[nev, 4] = vel[1, i]
+            ev_f[nev, 5] = vel[2, i]
+            ev_f[nev, 6] = 1.0 if z > z0 else -1.0
+            ev_i[nev] = ids[i]
+            nev += 1
+        if z < refeed_below:
+            pos[2, i] = z + refeed_shift
+            _clear_history(i, start, rstart, rpair, hist, whist)
+        dx = pos[0, i] - xref[0, i]
+        dy = pos[1, i] - xref[1, i]
+        dz = pos[2, i] - xref[2, i]
+        d2 = dx * dx + dy * dy + dz * dz
+        if d2 > maxd2:
+            maxd2 = d2
+    return maxd2, ev_f, ev_i, nev
+
+
+@kernel
+def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
+            start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
+            wtype, wpar, whist, wdel, par, gravity, skin, cell_size,
+            zc, refeed_below, refeed_shift, ev_f, ev_i, nev):
+    """Advance ``nsteps`` steps of ``dt`` [s] from time ``t0`` [s], all in compiled code.
+
+    Returns (steps_done, nrebuild, lost, start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
+    ev_f, ev_i, nev).  It stops early only if a rebuild lost a contact history (lost > 0).
+    """
+    nrebuild = 0
+    lost = 0
+    half_skin2 = (0.5 * skin) ** 2
+    done = 0
+    for s in range(nsteps):
+        kick_drift(pos, vel, omg, frc, trq, scal, zprev, dt)
+        maxd2, ev_f, ev_i, nev = scan(t0 + s * dt, dt, pos, vel, ids, xref, zprev, zc,
+                                      refeed_below, refeed_shift, start, rstart, rpair,
+                                      hist, whist, ev_f, ev_i, nev)
+        if maxd2 > half_skin2:
+            start, pi, pj, rstart, rpair, hist, lost = rebuild(
+                cell_size, skin, pos, vel, omg, frc, trq, scal, ids, whist, xref, start, pj, hist)
+            npair = pi.shape[0]
+            pf = np.empty((3, npair))
+            pt = np.empty((3, npair))
+            pdel = np.empty(npair)
+            nrebuild += 1
+        pair_forces(pi, pj, pos, vel, omg, scal[RADIUS], hist, pf, pt, pdel, par, dt)
+        particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
+                        wtype, wpar, whist, wdel, par, gravity, dt, 0.5 * dt)
+        done += 1
+        if lost > 0:
+            break
+    return (done, nrebuild, lost, start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
+            ev_f, ev_i, nev)

@@ -1,0 +1,225 @@
+"""Neighbour search: particles sorted by cell, a half Verlet list of flat pair arrays.
+
+A rebuild (``rebuild``) sorts the particles by the linear index of their cell (counting sort,
+so the order is deterministic and spatially local), builds the pairs (i < j) whose gap is below
+the skin, the reverse index used to gather forces per particle in a fixed order, and carries
+the tangential contact history of every old pair over to the new list.  Every size is counted
+before it is allocated, so nothing can overflow; a contact whose history would not survive a
+rebuild is counted and reported by the caller (``lost``), never silently dropped.
+"""
+import numpy as np
+from numba import prange
+
+from ._jit import kernel, parallel_kernel
+
+
+@kernel
+def sort_by_cell(pos, cell_size):
+    """Cell grid over the particles' bounding box, cells at least ``cell_size`` [m] wide.
+
+    Returns (order, cell_start, cell_of, nx, ny): ``order[k]`` is the current index of the
+    particle that goes to place k; ``cell_start`` (ncell + 1) the CSR offsets of the cells in
+    the sorted order; ``cell_of[k]`` the cell of sorted particle k.
+    """
+    n = pos.shape[1]
+    lo = np.empty(3)
+    ext = np.empty(3)
+    for d in range(3):
+        a = pos[d, 0]
+        b = pos[d, 0]
+        for i in range(1, n):
+            v = pos[d, i]
+            if v < a:
+                a = v
+            if v > b:
+                b = v
+        lo[d] = a
+        ext[d] = b - a
+    h = cell_size
+    max_cells = max(8 * n, 64)
+    while True:
+        nxyz = np.empty(3, dtype=np.int64)
+        for d in range(3):
+            nxyz[d] = max(1, int(ext[d] / h))
+        if nxyz[0] * nxyz[1] * nxyz[2] <= max_cells:
+            break
+        h *= 1.25
+    nx, ny, nz = nxyz[0], nxyz[1], nxyz[2]
+    inv = np.empty(3)
+    for d in range(3):
+        # cells are ext/n >= h wide; a zero extent gives one cell
+        inv[d] = nxyz[d] / ext[d] if ext[d] > 0.0 else 0.0
+    ncell = nx * ny * nz
+    cell = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        cx = min(int((pos[0, i] - lo[0]) * inv[0]), nx - 1)
+        cy = min(int((pos[1, i] - lo[1]) * inv[1]), ny - 1)
+        cz = min(int((pos[2, i] - lo[2]) * inv[2]), nz - 1)
+        cell[i] = cx + nx * (cy + ny * cz)
+    cell_start = np.zeros(ncell + 1, dtype=np.int64)
+    for i in range(n):
+        cell_start[cell[i] + 1] += 1
+    for c in range(ncell):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    cell_of = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        c = cell[i]
+        order[fill[c]] = i
+        cell_of[fill[c]] = c
+        fill[c] += 1
+    return order, cell_start, cell_of, nx, ny, nz
+
+
+@kernel
+def _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, out, offset):
+    """Count (out is None-like: offset < 0) or write the j > i within the skin of particle i."""
+    c = cell_of[i]
+    cx = c % nx
+    cy = (c // nx) % ny
+    cz = c // (nx * ny)
+    xi = pos[0, i]
+    yi = pos[1, i]
+    zi = pos[2, i]
+    ri = rad[i] + skin
+    count = 0
+    for dz in range(0, 2):
+        z2 = cz + dz
+        if z2 >= nz:
+            continue
+        for dy in range(-1, 2):
+            if dz == 0 and dy < 0:
+                continue
+            y2 = cy + dy
+            if y2 < 0 or y2 >= ny:
+                continue
+            for dx in range(-1, 2):
+                if dz == 0 and dy == 0 and dx < 0:
+                    continue
+                x2 = cx + dx
+                if x2 < 0 or x2 >= nx:
+                    continue
+                c2 = x2 + nx * (y2 + ny * z2)
+                first = cell_start[c2]
+                if c2 == c:
+                    first = i + 1
+                for j in range(first, cell_start[c2 + 1]):
+                    ddx = pos[0, j] - xi
+                    ddy = pos[1, j] - yi
+                    ddz = pos[2, j] - zi
+                    cut = ri + rad[j]
+                    if ddx * ddx + ddy * ddy + ddz * ddz < cut * cut:
+                        if offset >= 0:
+                            out[offset + count] = j
+                        count += 1
+    return count
+
+
+@parallel_kernel
+def build_pairs(pos, rad, skin, cell_start, cell_of, nx, ny, nz):
+    """Half Verlet list of sorted particles: pairs i < j closer than r_i + r_j + skin.
+
+    Returns (start, pi, pj): pairs of particle i are start[i]:start[i+1], in a fixed order.
+    """
+    n = pos.shape[1]
+    dummy = np.empty(0, dtype=np.int64)
+    counts = np.empty(n, dtype=np.int64)
+    for i in prange(n):
+        counts[i] = _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, dummy, -1)
+    start = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        start[i + 1] = start[i] + counts[i]
+    npair = start[n]
+    pj64 = np.empty(npair, dtype=np.int64)
+    for i in prange(n):
+        _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, pj64, start[i])
+    pi = np.empty(npair, dtype=np.int32)
+    pj = np.empty(npair, dtype=np.int32)
+    for i in prange(n):
+        for p in range(start[i], start[i + 1]):
+            pi[p] = i
+            pj[p] = pj64[p]
+    return start, pi, pj
+
+
+@kernel
+def reverse_index(n, pj):
+    """For each particle j, the pairs p with pj[p] == j in increasing p (CSR: rstart, rpair)."""
+    rstart = np.zeros(n + 1, dtype=np.int64)
+    for p in range(pj.shape[0]):
+        rstart[pj[p] + 1] += 1
+    for j in range(n):
+        rstart[j + 1] += rstart[j]
+    fill = rstart[:-1].copy()
+    rpair = np.empty(pj.shape[0], dtype=np.int64)
+    for p in range(pj.shape[0]):
+        j = pj[p]
+        rpair[fill[j]] = p
+        fill[j] += 1
+    return rstart, rpair
+
+
+@parallel_kernel
+def transfer_history(order, start, pj, old_start, old_pj, old_hist):
+    """Tangential springs of the new pairs, copied from the old list (zero for new pairs).
+
+    ``order`` maps new particle indices to old ones.  A pair whose index order flipped gets
+    the spring with its sign flipped (the spring is the first body's displacement).
+    Returns (hist, lost): lost counts old pairs with a non-zero spring not found in the new list.
+    """
+    n = order.shape[0]
+    npair = pj.shape[0]
+    hist = np.zeros((3, npair))
+    found = np.zeros(old_pj.shape[0], dtype=np.uint8)
+    for a in prange(n):
+        oa = order[a]
+        for p in range(start[a], start[a + 1]):
+            ob = order[pj[p]]
+            i, j, sign = oa, ob, 1.0
+            if ob < oa:
+                i, j, sign = ob, oa, -1.0
+            for q in range(old_start[i], old_start[i + 1]):
+                if old_pj[q] == j:
+                    hist[0, p] = sign * old_hist[0, q]
+                    hist[1, p] = sign * old_hist[1, q]
+                    hist[2, p] = sign * old_hist[2, q]
+                    found[q] = 1
+                    break
+    lost = 0
+    for q in range(old_pj.shape[0]):
+        if found[q] == 0 and (old_hist[0, q] != 0.0 or old_hist[1, q] != 0.0 or old_hist[2, q] != 0.0):
+            lost += 1
+    return hist, lost
+
+
+@kernel
+def permute_columns(a, order):
+    """Reorder the columns (particles) of a 2-D array in place: a[:, k] <- a[:, order[k]]."""
+    tmp = a.copy()
+    for d in range(a.shape[0]):
+        for k in range(order.shape[0]):
+            a[d, k] = tmp[d, order[k]]
+
+
+@kernel
+def rebuild(order_cell_size, skin, pos, vel, omg, frc, trq, scal, ids, whist, xref,
+            old_start, old_pj, old_hist):
+    """Sort the particles by cell, reorder every per-particle array in place, build the list.
+
+    scal: (K, N) per-particle scalars; whist: (W, 3, N) wall springs; xref receives the
+    positions at this build.  Returns (start, pi, pj, rstart, rpair, hist, lost).
+    """
+    order, cell_start, cell_of, nx, ny, nz = sort_by_cell(pos, order_cell_size)
+    for a in (pos, vel, omg, frc, trq, scal):
+        permute_columns(a, order)
+    for w in range(whist.shape[0]):
+        permute_columns(whist[w], order)
+    tmp = ids.copy()
+    for k in range(order.shape[0]):
+        ids[k] = tmp[order[k]]
+    xref[:, :] = pos
+    start, pi, pj = build_pairs(pos, scal[0], skin, cell_start, cell_of, nx, ny, nz)
+    rstart, rpair = reverse_index(pos.shape[1], pj)
+    hist, lost = transfer_history(order, start, pj, old_start, old_pj, old_hist)
+    return start, pi, pj, rstart, rpair, hist, lost

@@ -1,0 +1,369 @@
+"""The public Python API of the engine: build a system from arrays, add walls, step, read back.
+
+Example::
+
+    import numpy as np, silodem
+    sim = silodem.System(positions=[[0, 0, 0.002]], radii=[1e-3], densities=[2400.0],
+                         walls=[silodem.OrificePlate(orifice_radius=0.0)])
+    sim.step(1000)
+    sim.positions, sim.kinetic_energy()
+
+All quantities are SI.  Particle indices are the rows of the arrays given at construction;
+internally the engine reorders particles by cell, which callers never see.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .forces import INV_INERTIA, INV_MASS, MASS, N_SCALARS, RADIUS, pair_forces, particle_forces
+from .integrator import N_EVENT_FIELDS, advance
+from .neighbours import rebuild
+from .params import MAX_DT_FRACTION, PAPER_CONTACT, ContactParams, contact_time
+from .walls import WALL_TYPES, Cylinder, OrificePlate, encode_walls
+
+EVENT_FIELDS = ("t", "x", "y", "vx", "vy", "vz", "direction")
+
+
+def set_threads(n: int) -> None:
+    """Number of threads numba's parallel kernels use (1 .. numba.config.NUMBA_NUM_THREADS)."""
+    top = numba.config.NUMBA_NUM_THREADS
+    if not isinstance(n, (int, np.integer)) or not 1 <= n <= top:
+        raise ValueError(f"threads={n!r}: must be an integer from 1 to {top} (NUMBA_NUM_THREADS)")
+    numba.set_num_threads(int(n))
+
+
+def _vectors(name, value, n):
+    a = np.array(value, dtype=np.float64)
+    if a.ndim == 1 and n == 1 and a.shape == (3,):
+        a = a[None, :]
+    if a.shape != (n, 3):
+        raise ValueError(f"{name} must have shape ({n}, 3), got {a.shape}")
+    bad = np.flatnonzero(~np.all(np.isfinite(a), axis=1))
+    if bad.size:
+        raise ValueError(f"{name} of particle {bad[0]} is not finite: {a[bad[0]].tolist()}")
+    return a
+
+
+def _positive(name, value, n):
+    a = np.array(value, dtype=np.float64).reshape(-1)
+    if a.size == 1 and n > 1:
+        a = np.full(n, a[0])
+    if a.shape != (n,):
+        raise ValueError(f"{name} must have {n} entries (one per particle), got {a.size}")
+    bad = np.flatnonzero(~(np.isfinite(a) & (a > 0)))
+    if bad.size:
+        raise ValueError(f"{name} of particle {bad[0]} is {a[bad[0]]}: must be finite and > 0")
+    return a
+
+
+class System:
+    """Spheres, walls, the contact law and the time step: one DEM simulation.
+
+    positions (N, 3) [m]; radii (N,) [m]; densities (N,) or scalar [kg/m^3]; velocities and
+    angular_velocities (N, 3) [m/s, rad/s], default 0; contact: ContactParams; walls: Plane,
+    Cylinder, OrificePlate; gravity [m/s^2]; dt [s] or, if None, dt_fraction times the shortest
+    contact time (lightest pair, reduced mass; the particle's mass against walls); skin [m] of
+    the Verlet list (default 0.2 x smallest radius); crossing_plane_z [m]: heights whose
+    crossings are logged (None: none); refeed_below, refeed_shift [m]: a particle that falls
+    below refeed_below is moved up by refeed_shift keeping its velocity (periodic re-feeding
+    as in the LIGGGHTS reference; None: off).
+    """
+
+    def __init__(self, positions, radii, densities, velocities=None, angular_velocities=None,
+                 contact: ContactParams = PAPER_CONTACT, walls=(), gravity=(0.0, 0.0, -9.81),
+                 dt=None, dt_fraction=0.02, skin=None, crossing_plane_z=None,
+                 refeed_below=None, refeed_shift=0.0):
+        radii = np.array(radii, dtype=np.float64).reshape(-1)
+        n = radii.size
+        if n == 0:
+            raise ValueError("a System needs at least one particle")
+        pos = _vectors("positions", positions, n)
+        rad = _positive("radii", radii, n)
+        rho = _positive("densities", densities, n)
+        vel = _vectors("velocities", np.zeros((n, 3)) if velocities is None else velocities, n)
+        omg = _vectors("angular_velocities",
+                       np.zeros((n, 3)) if angular_velocities is None else angular_velocities, n)
+        if not isinstance(contact, ContactParams):
+            raise TypeError(f"contact must be a silodem.ContactParams, got {type(contact).__name__}")
+        g = np.array(gravity, dtype=np.float64)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be a finite 3-vector in m/s^2, got {gravity!r}")
+        self.contact = contact
+        self.gravity = g
+        mass = 4.0 / 3.0 * math.pi * rad**3 * rho
+        self.min_contact_time = self._min_contact_time(mass)
+        self.dt = self._check_dt(dt, dt_fraction)
+        if skin is None:
+            skin = 0.2 * float(rad.min())
+        skin = float(skin)
+        if not (math.isfinite(skin) and skin > 0):
+            raise ValueError(f"skin={skin} must be a finite length > 0 m")
+        self.skin = skin
+        self._cell_size = 2.0 * float(rad.max()) + skin
+        self.crossing_plane_z = self._optional_height("crossing_plane_z", crossing_plane_z, math.nan)
+        self.refeed_below = self._optional_height("refeed_below", refeed_below, -math.inf)
+        self.refeed_shift = float(refeed_shift)
+        if not math.isfinite(self.refeed_shift):
+            raise ValueError(f"refeed_shift={refeed_shift!r} must be finite")
+
+        self.time = 0.0
+        self.steps = 0
+        self.rebuilds = 0
+        self._pos = np.ascontiguousarray(pos.T)
+        self._vel = np.ascontiguousarray(vel.T)
+        self._omg = np.ascontiguousarray(omg.T)
+        self._frc = np.zeros((3, n))
+        self._trq = np.zeros((3, n))
+        self._scal = np.empty((N_SCALARS, n))
+        self._scal[RADIUS] = rad
+        self._scal[MASS] = mass
+        self._scal[INV_MASS] = 1.0 / mass
+        self._scal[INV_INERTIA] = 1.0 / (0.4 * mass * rad**2)
+        self._ids = np.arange(n, dtype=np.int64)
+        self._xref = self._pos.copy()
+        self._zprev = self._pos[2].copy()
+        self._walls = []
+        self._wtype, self._wpar = encode_walls([])
+        self._whist = np.zeros((0, 3, n))
+        self._wdel = np.zeros((0, n))
+        self._ev_f = np.empty((1024, N_EVENT_FIELDS))
+        self._ev_i = np.empty(1024, dtype=np.int64)
+        self._nev = 0
+        self._nlist = None
+        self._rebuild(fresh=True)
+        self._evaluate_forces()
+        bad = np.flatnonzero(self._pdel > np.minimum(self._scal[RADIUS][self._pi], self._scal[RADIUS][self._pj]))
+        if bad.size:
+            p = bad[0]
+            raise ValueError(
+                f"particles {self._ids[self._pi[p]]} and {self._ids[self._pj[p]]} overlap by "
+                f"{self._pdel[p]:.3e} m, more than the smaller radius: not a valid start")
+        for wall in walls:
+            self.add_wall(wall)
+
+    # ------------------------------------------------------------------ validation helpers
+    def _min_contact_time(self, mass):
+        c = self.contact
+        candidates = [float(mass.min())]                      # against a wall
+        if mass.size > 1:
+            light = np.sort(mass)[:2]
+            candidates.append(float(light[0] * light[1] / (light[0] + light[1])))
+        return min(contact_time(m, c.kn, c.gamma_n) for m in candidates)
+
+    def _check_dt(self, dt, dt_fraction):
+        tc = self.min_contact_time
+        if dt is None:
+            f = float(dt_fraction)
+            if not (math.isfinite(f) and 0 < f <= MAX_DT_FRACTION):
+                raise ValueError(f"dt_fraction={dt_fraction!r} must be in (0, {MAX_DT_FRACTION}]")
+            return f * tc
+        dt = float(dt)
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt={dt!r} must be a finite time > 0 s")
+        if dt > MAX_DT_FRACTION * tc:
+            raise ValueError(
+                f"dt={dt:.4e} s is larger than the safe limit {MAX_DT_FRACTION} x t_c = "
+                f"{MAX_DT_FRACTION * tc:.4e} s (shortest contact time t_c = {tc:.4e} s)")
+        return dt
+
+    @staticmethod
+    def _optional_height(name, value, default):
+        if value is None:
+            return default
+        v = float(value)
+        if not math.isfinite(v):
+            raise ValueError(f"{name}={value!r} must be a finite height in m or None")
+        return v
+
+    # ------------------------------------------------------------------ walls
+    @property
+    def walls(self):
+        """The walls, in the order added (their index is used by wall_contacts)."""
+        return tuple(self._walls)
+
+    def add_wall(self, wall) -> int:
+        """Add a Plane, Cylinder or OrificePlate; returns its index."""
+        self._check_wall(wall, len(self._walls))
+        self._walls.append(wall)
+        self._whist = np.concatenate([self._whist, np.zeros((1, 3, self.n_particles))])
+        self._wdel = np.concatenate([self._wdel, np.zeros((1, self.n_particles))])
+        self._wall_changed()
+        return len(self._walls) - 1
+
+    def replace_wall(self, index: int, wall) -> None:
+        """Replace wall ``index`` (for example open the orifice); its contact history is reset."""
+        if not 0 <= index < len(self._walls):
+            raise IndexError(f"wall index {index} out of range (have {len(self._walls)} walls)")
+        self._check_wall(wall, index)
+        self._walls[index] = wall
+        self._whist[index] = 0.0
+        self._wall_changed()
+
+    def _check_wall(self, wall, index):
+        if not isinstance(wall, WALL_TYPES):
+            raise TypeError(f"a wall must be one of {[t.__name__ for t in WALL_TYPES]}, got {type(wall).__name__}")
+        others = [w for k, w in enumerate(self._walls) if k != index] + [wall]
+        cyl = [w.radius for w in others if isinstance(w, Cylinder)]
+        hole = [w.orifice_radius for w in others if isinstance(w, OrificePlate)]
+        if cyl and hole and max(hole) >= min(cyl):
+            raise ValueError(f"orifice radius {max(hole)} m must be smaller than the silo (cylinder) "
+                             f"radius {min(cyl)} m")
+        from .walls import wall_contact
+        wtype, wpar = encode_walls([wall])
+        r = self._scal[RADIUS]
+        for k in range(self.n_particles):
+            delta = wall_contact(wtype[0], wpar[0], self._pos[0, k], self._pos[1, k], self._pos[2, k], r[k])[0]
+            if delta > r[k]:
+                raise ValueError(f"particle {self._ids[k]} overlaps the new {type(wall).__name__} by "
+                                 f"{delta:.3e} m, more than its radius {r[k]:.3e} m")
+
+    def _wall_changed(self):
+        self._wtype, self._wpar = encode_walls(self._walls)
+        self._evaluate_forces()
+
+    # ------------------------------------------------------------------ kernels
+    def _rebuild(self, fresh=False):
+        n = self.n_particles
+        if fresh:
+            old = (np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int32), np.zeros((3, 0)))
+        else:
+            old = (self._start, self._pj, self._hist)
+        out = rebuild(self._cell_size, self.skin, self._pos, self._vel, self._omg, self._frc,
+                      self._trq, self._scal, self._ids, self._whist, self._xref, *old)
+        self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist, lost = out
+        self._check_lost(lost)
+        npair = self._pi.size
+        self._pf = np.zeros((3, npair))
+        self._pt = np.zeros((3, npair))
+        self._pdel = np.zeros(npair)
+        self._wdel = np.zeros((len(self._walls), n))
+
+    @staticmethod
+    def _check_lost(lost):
+        if lost:
+            raise RuntimeError(f"{lost} contact histories were lost at a neighbour-list rebuild "
+                               "(a particle in contact moved more than the skin in one step): "
+                               "the time step is too large or the simulation blew up")
+
+    def _evaluate_forces(self):
+        """Forces and torques at the current state without advancing the contact springs."""
+        pair_forces(self._pi, self._pj, self._pos, self._vel, self._omg, self._scal[RADIUS],
+                    self._hist, self._pf, self._pt, self._pdel, self.contact.as_array(), 0.0)
+        particle_forces(self._pos, self._vel, self._omg, self._frc, self._trq, self._scal,
+                        self._start, self._rstart, self._rpair, self._pf, self._pt, self._pdel,
+                        self._wtype, self._wpar, self._whist, self._wdel, self.contact.as_array(),
+                        self.gravity, 0.0, 0.0)
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` time steps of ``dt``."""
+        if not isinstance(n, (int, np.integer)) or n < 0:
+            raise ValueError(f"number of steps n={n!r} must be an integer >= 0")
+        if n == 0:
+            return
+        out = advance(int(n), self.time, self.dt, self._pos, self._vel, self._omg, self._frc,
+                      self._trq, self._scal, self._ids, self._xref, self._zprev,
+                      self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
+                      self._pf, self._pt, self._pdel, self._wtype, self._wpar, self._whist,
+                      self._wdel, self.contact.as_array(), self.gravity, self.skin,
+                      self._cell_size, self.crossing_plane_z, self.refeed_below,
+                      self.refeed_shift, self._ev_f, self._ev_i, self._nev)
+        (done, nreb, lost, self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
+         self._pf, self._pt, self._pdel, self._ev_f, self._ev_i, self._nev) = out
+        self.steps += done
+        self.time += done * self.dt
+        self.rebuilds += nreb
+        self._check_lost(lost)
+
+    # ------------------------------------------------------------------ state read-back
+    def _user_order(self, a):
+        out = np.empty((self.n_particles,) + a.shape[:-1][::-1], dtype=a.dtype) if a.ndim > 1 else np.empty_like(a)
+        out[self._ids] = a.T if a.ndim > 1 else a
+        return out
+
+    @property
+    def n_particles(self) -> int:
+        return self._pos.shape[1]
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Centres (N, 3) [m]."""
+        return self._user_order(self._pos)
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """Velocities (N, 3) [m/s] at the current time."""
+        return self._user_order(self._vel)
+
+    @property
+    def angular_velocities(self) -> np.ndarray:
+        """Angular velocities (N, 3) [rad/s]."""
+        return self._user_order(self._omg)
+
+    @property
+    def forces(self) -> np.ndarray:
+        """Total force (N, 3) [N] on each particle, gravity included, at the current positions."""
+        return self._user_order(self._frc)
+
+    @property
+    def torques(self) -> np.ndarray:
+        """Total torque (N, 3) [N m] about each particle's centre."""
+        return self._user_order(self._trq)
+
+    @property
+    def radii(self) -> np.ndarray:
+        return self._user_order(self._scal[RADIUS])
+
+    @property
+    def masses(self) -> np.ndarray:
+        return self._user_order(self._scal[MASS])
+
+    def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy [J]."""
+        m = self._scal[MASS]
+        inertia = 1.0 / self._scal[INV_INERTIA]
+        return float(0.5 * np.sum(m * np.sum(self._vel**2, axis=0))
+                     + 0.5 * np.sum(inertia * np.sum(self._omg**2, axis=0)))
+
+    def contacts(self) -> dict:
+        """Particle pairs in contact: {'i', 'j' (i < j), 'overlap' [m]}."""
+        sel = np.flatnonzero(self._pdel > 0)
+        a, b = self._ids[self._pi[sel]], self._ids[self._pj[sel]]
+        i, j = np.minimum(a, b), np.maximum(a, b)
+        order = np.lexsort((j, i))
+        return {"i": i[order], "j": j[order], "overlap": self._pdel[sel][order]}
+
+    def wall_contacts(self) -> dict:
+        """Particle-wall contacts: {'particle', 'wall' (index in walls), 'overlap' [m]}."""
+        w, k = np.nonzero(self._wdel > 0)
+        part = self._ids[k]
+        order = np.lexsort((w, part))
+        return {"particle": part[order], "wall": w[order], "overlap": self._wdel[w, k][order]}
+
+    def max_overlap(self) -> float:
+        """Largest overlap [m] of any contact, particle-particle or particle-wall."""
+        m = float(self._pdel.max()) if self._pdel.size else 0.0
+        return max(m, float(self._wdel.max()) if self._wdel.size else 0.0)
+
+    def verlet_pairs(self) -> np.ndarray:
+        """Pairs (M, 2) of particle indices, i < j, sorted, held by the Verlet list."""
+        a, b = self._ids[self._pi], self._ids[self._pj]
+        pairs = np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
+        return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+    def pop_crossings(self) -> dict:
+        """Crossings of z = crossing_plane_z logged since the last call, then forget them.
+
+        Keys: 'particle' and EVENT_FIELDS: time 't' [s], position 'x', 'y' [m] and velocity
+        'vx', 'vy', 'vz' [m/s] at the crossing (interpolated within the step, where the motion
+        is a straight drift), 'direction' (-1 downward, +1 upward).
+        """
+        n = self._nev
+        out = {"particle": self._ev_i[:n].copy()}
+        for k, name in enumerate(EVENT_FIELDS):
+            out[name] = self._ev_f[:n, k].copy()
+        out["direction"] = out["direction"].astype(np.int8)
+        self._nev = 0
+        return out
