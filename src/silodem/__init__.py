@@ -4,6 +4,15 @@ Reproduces the simulations of M. Madrid, K. Asencio, D. Maza, Phys. Rev. E 96, 0
 SI units throughout.  Public API: System, ContactParams, PAPER_CONTACT, Plane, Cylinder,
 OrificePlate, contact_time, set_threads.
 """
+import os as _os
+
+import numba as _numba
+
+if "NUMBA_THREADING_LAYER" not in _os.environ and "NUMBA_THREADING_LAYER_PRIORITY" not in _os.environ:
+    # OpenMP launches a parallel region in microseconds; numba's TBB and workqueue layers take
+    # hundreds of microseconds per region here, which dominates small and medium systems.
+    _numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
+
 from .params import MAX_DT_FRACTION, PAPER_CONTACT, ContactParams, contact_time
 from .system import EVENT_FIELDS, System, set_threads
 from .walls import Cylinder, OrificePlate, Plane

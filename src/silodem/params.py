@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, asdict
 
 import numpy as np
@@ -29,8 +30,9 @@ class ContactParams:
 
     def __post_init__(self):
         for name, value in asdict(self).items():
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
                 raise ValueError(f"contact parameter {name}={value!r} must be a finite number")
+            object.__setattr__(self, name, float(value))
         if self.kn <= 0:
             raise ValueError(f"contact parameter kn={self.kn} must be > 0 N/m")
         for name in ("kt", "gamma_n", "gamma_t", "mu"):

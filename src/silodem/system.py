@@ -30,7 +30,7 @@ EVENT_FIELDS = ("t", "x", "y", "vx", "vy", "vz", "direction")
 def set_threads(n: int) -> None:
     """Number of threads numba's parallel kernels use (1 .. numba.config.NUMBA_NUM_THREADS)."""
     top = numba.config.NUMBA_NUM_THREADS
-    if not isinstance(n, (int, np.integer)) or not 1 <= n <= top:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= top:
         raise ValueError(f"threads={n!r}: must be an integer from 1 to {top} (NUMBA_NUM_THREADS)")
     numba.set_num_threads(int(n))
 
@@ -49,7 +49,7 @@ def _vectors(name, value, n):
 
 def _positive(name, value, n):
     a = np.array(value, dtype=np.float64).reshape(-1)
-    if a.size == 1 and n > 1:
+    if a.size == 1 and n > 1:          # one value for every particle
         a = np.full(n, a[0])
     if a.shape != (n,):
         raise ValueError(f"{name} must have {n} entries (one per particle), got {a.size}")
@@ -76,11 +76,15 @@ class System:
                  contact: ContactParams = PAPER_CONTACT, walls=(), gravity=(0.0, 0.0, -9.81),
                  dt=None, dt_fraction=0.02, skin=None, crossing_plane_z=None,
                  refeed_below=None, refeed_shift=0.0):
-        radii = np.array(radii, dtype=np.float64).reshape(-1)
-        n = radii.size
+        pos = np.array(positions, dtype=np.float64)
+        if pos.shape == (3,):
+            pos = pos[None, :]
+        if pos.ndim != 2 or pos.shape[1] != 3:
+            raise ValueError(f"positions must have shape (N, 3), got {pos.shape}")
+        n = pos.shape[0]
         if n == 0:
-            raise ValueError("a System needs at least one particle")
-        pos = _vectors("positions", positions, n)
+            raise ValueError("a System needs at least one particle (positions has shape (0, 3))")
+        pos = _vectors("positions", pos, n)
         rad = _positive("radii", radii, n)
         rho = _positive("densities", densities, n)
         vel = _vectors("velocities", np.zeros((n, 3)) if velocities is None else velocities, n)
@@ -126,7 +130,7 @@ class System:
         self._xref = self._pos.copy()
         self._zprev = self._pos[2].copy()
         self._walls = []
-        self._wtype, self._wpar = encode_walls([])
+        self._wtype, self._wpar, self._wowner = encode_walls([])
         self._whist = np.zeros((0, 3, n))
         self._wdel = np.zeros((0, n))
         self._ev_f = np.empty((1024, N_EVENT_FIELDS))
@@ -188,9 +192,7 @@ class System:
         """Add a Plane, Cylinder or OrificePlate; returns its index."""
         self._check_wall(wall, len(self._walls))
         self._walls.append(wall)
-        self._whist = np.concatenate([self._whist, np.zeros((1, 3, self.n_particles))])
-        self._wdel = np.concatenate([self._wdel, np.zeros((1, self.n_particles))])
-        self._wall_changed()
+        self._wall_changed(index=len(self._walls) - 1)
         return len(self._walls) - 1
 
     def replace_wall(self, index: int, wall) -> None:
@@ -199,8 +201,7 @@ class System:
             raise IndexError(f"wall index {index} out of range (have {len(self._walls)} walls)")
         self._check_wall(wall, index)
         self._walls[index] = wall
-        self._whist[index] = 0.0
-        self._wall_changed()
+        self._wall_changed(index)
 
     def _check_wall(self, wall, index):
         if not isinstance(wall, WALL_TYPES):
@@ -212,16 +213,26 @@ class System:
             raise ValueError(f"orifice radius {max(hole)} m must be smaller than the silo (cylinder) "
                              f"radius {min(cyl)} m")
         from .walls import wall_contact
-        wtype, wpar = encode_walls([wall])
+        wtype, wpar, _ = encode_walls([wall])
         r = self._scal[RADIUS]
         for k in range(self.n_particles):
-            delta = wall_contact(wtype[0], wpar[0], self._pos[0, k], self._pos[1, k], self._pos[2, k], r[k])[0]
+            delta = max(wall_contact(t, p, self._pos[0, k], self._pos[1, k], self._pos[2, k], r[k])[0]
+                        for t, p in zip(wtype, wpar))
             if delta > r[k]:
                 raise ValueError(f"particle {self._ids[k]} overlaps the new {type(wall).__name__} by "
                                  f"{delta:.3e} m, more than its radius {r[k]:.3e} m")
 
-    def _wall_changed(self):
-        self._wtype, self._wpar = encode_walls(self._walls)
+    def _wall_changed(self, index):
+        """Re-encode the walls; the contact history of wall ``index`` starts from zero."""
+        wtype, wpar, owner = encode_walls(self._walls)
+        n = self.n_particles
+        whist = np.zeros((wtype.size, 3, n))
+        keep = [s for s in range(self._wowner.size) if self._wowner[s] != index]
+        new_slots = [s for s in range(owner.size) if owner[s] != index]
+        whist[new_slots] = self._whist[keep]
+        self._wtype, self._wpar, self._wowner = wtype, wpar, owner
+        self._whist = whist
+        self._wdel = np.zeros((wtype.size, n))
         self._evaluate_forces()
 
     # ------------------------------------------------------------------ kernels
@@ -239,7 +250,7 @@ class System:
         self._pf = np.zeros((3, npair))
         self._pt = np.zeros((3, npair))
         self._pdel = np.zeros(npair)
-        self._wdel = np.zeros((len(self._walls), n))
+        self._wdel = np.zeros((self._wtype.size, n))
 
     @staticmethod
     def _check_lost(lost):
@@ -259,7 +270,7 @@ class System:
 
     def step(self, n: int = 1) -> None:
         """Advance ``n`` time steps of ``dt``."""
-        if not isinstance(n, (int, np.integer)) or n < 0:
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
             raise ValueError(f"number of steps n={n!r} must be an integer >= 0")
         if n == 0:
             return
@@ -336,11 +347,12 @@ class System:
         return {"i": i[order], "j": j[order], "overlap": self._pdel[sel][order]}
 
     def wall_contacts(self) -> dict:
-        """Particle-wall contacts: {'particle', 'wall' (index in walls), 'overlap' [m]}."""
-        w, k = np.nonzero(self._wdel > 0)
-        part = self._ids[k]
-        order = np.lexsort((w, part))
-        return {"particle": part[order], "wall": w[order], "overlap": self._wdel[w, k][order]}
+        """Particle-wall contacts: {'particle', 'wall' (index in walls), 'overlap' [m]}, one row
+        per contact point (a sphere seated in the orifice touches two rim points)."""
+        slot, k = np.nonzero(self._wdel > 0)
+        part, wall = self._ids[k], self._wowner[slot]
+        order = np.lexsort((wall, part))
+        return {"particle": part[order], "wall": wall[order], "overlap": self._wdel[slot, k][order]}
 
     def max_overlap(self) -> float:
         """Largest overlap [m] of any contact, particle-particle or particle-wall."""

@@ -4,6 +4,11 @@ Every wall is described to the kernels by a type code and a row of parameters; i
 with a sphere of centre x and radius r is an overlap delta and the unit normal n pointing from
 the sphere's centre towards the contact point.  The lever arm of the contact is r - delta
 (the contact point lies on the wall surface).
+
+The orifice rim is an edge contact at the rim point nearest to the sphere's centre.  A sphere
+larger than the hole can rest in it like a ball in a seat; it then also touches the opposite
+rim point (in the vertical plane through the axis and its centre), which the plate handles as
+a second contact with its own history, so such a sphere is held centred and not pushed aside.
 """
 from __future__ import annotations
 
@@ -14,7 +19,7 @@ import numpy as np
 
 from ._jit import kernel
 
-PLANE, CYLINDER, ORIFICE_PLATE = 0, 1, 2
+PLANE, CYLINDER, ORIFICE_PLATE, RIM_FAR_POINT = 0, 1, 2, 3
 N_WALL_PARAMS = 6
 
 
@@ -45,7 +50,7 @@ class Plane:
         object.__setattr__(self, "normal", tuple(n / norm))
 
     def encode(self):
-        return PLANE, np.array([*self.point, *self.normal])
+        return [(PLANE, np.array([*self.point, *self.normal]))]
 
 
 @dataclass(frozen=True)
@@ -62,7 +67,7 @@ class Cylinder:
         object.__setattr__(self, "radius", r)
 
     def encode(self):
-        return CYLINDER, np.array([self.radius, 0, 0, 0, 0, 0], dtype=float)
+        return [(CYLINDER, np.array([self.radius, 0, 0, 0, 0, 0], dtype=float))]
 
 
 @dataclass(frozen=True)
@@ -82,19 +87,25 @@ class OrificePlate:
         object.__setattr__(self, "z", _finite("OrificePlate z", self.z))
 
     def encode(self):
-        return ORIFICE_PLATE, np.array([self.z, self.orifice_radius, 0, 0, 0, 0], dtype=float)
+        par = np.array([self.z, self.orifice_radius, 0, 0, 0, 0], dtype=float)
+        if self.orifice_radius == 0.0:
+            return [(ORIFICE_PLATE, par)]
+        return [(ORIFICE_PLATE, par), (RIM_FAR_POINT, par.copy())]
 
 
 WALL_TYPES = (Plane, Cylinder, OrificePlate)
 
 
-def encode_walls(walls) -> tuple[np.ndarray, np.ndarray]:
-    """Type codes (int64, shape (W,)) and parameters (float64, shape (W, 6)) for the kernels."""
-    types = np.zeros(len(walls), dtype=np.int64)
-    params = np.zeros((len(walls), N_WALL_PARAMS), dtype=np.float64)
-    for w, wall in enumerate(walls):
-        types[w], params[w] = wall.encode()
-    return types, params
+def encode_walls(walls) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Kernel contact slots of the walls: type codes (int64, (S,)), parameters (float64,
+    (S, 6)) and the index of the wall each slot belongs to (int64, (S,))."""
+    slots = [(w, code, par) for w, wall in enumerate(walls) for code, par in wall.encode()]
+    types = np.array([code for _, code, _ in slots], dtype=np.int64)
+    params = np.zeros((len(slots), N_WALL_PARAMS), dtype=np.float64)
+    for k, (_, _, par) in enumerate(slots):
+        params[k] = par
+    owner = np.array([w for w, _, _ in slots], dtype=np.int64)
+    return types, params, owner
 
 
 @kernel
@@ -112,10 +123,23 @@ def wall_contact(wtype, wp, x, y, z, r):
             ex = 1.0
             ey = 0.0
         return r - (wp[0] - rho), ex, ey, 0.0
-    # orifice plate
     dz = z - wp[0]
     rho = math.sqrt(x * x + y * y)
     hole = wp[1]
+    if wtype == RIM_FAR_POINT:           # opposite rim point, only while over the hole
+        if rho >= hole:
+            return -1.0, 0.0, 0.0, -1.0
+        if rho > 0.0:
+            ex = x / rho
+            ey = y / rho
+        else:
+            ex = 1.0
+            ey = 0.0
+        gx = -(hole + rho) * ex
+        gy = -(hole + rho) * ey
+        d = math.sqrt(gx * gx + gy * gy + dz * dz)
+        return r - d, gx / d, gy / d, -dz / d
+    # orifice plate: solid face or nearest rim point
     if rho >= hole:                      # above or below the solid face
         if dz >= 0.0:
             return r - dz, 0.0, 0.0, -1.0
