@@ -5,7 +5,8 @@ Tangential: the spring displacement s (of the first body relative to the second,
 contact) is rotated into the current tangent plane keeping its length, then incremented by
 v_t*dt.  The elastic force -kt*s is compared with mu*F_n (as YADE and LIGGGHTS do): when it
 exceeds it, s is reset to the Coulomb limit and the force is -kt*s (the dashpot is dropped
-while sliding); otherwise F_t = -kt*s - gamma_t*v_t.
+while sliding); otherwise F_t = -kt*s - gamma_t*v_t.  A contact with mu*F_n = 0 (clamped
+normal force, or no friction) carries no tangential force and its spring is reset.
 """
 import math
 
@@ -48,7 +49,14 @@ def contact_force(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, 
     ftz = -kt * sz
     fe2 = ftx * ftx + fty * fty + ftz * ftz
     fmax = mu * fn
-    if fe2 > fmax * fmax:                       # sliding: spring reset to the Coulomb limit
+    if fmax == 0.0:                             # no normal force or no friction: no tangential force
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        ftx = 0.0
+        fty = 0.0
+        ftz = 0.0
+    elif fe2 > fmax * fmax:                     # sliding: spring reset to the Coulomb limit
         ratio = fmax / math.sqrt(fe2)
         sx *= ratio
         sy *= ratio
