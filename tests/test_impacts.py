@@ -238,3 +238,16 @@ def test_gross_sliding_with_damped_normal():
     bound = c.gamma_n * t_star / (2 * M1 * (1 + e))
     assert (res.velocities[0, 0] - vt) * M1 / jt == pytest.approx(1.0, abs=bound + 2e-3)
     assert res.velocities[0, 2] / vn == pytest.approx(e, abs=5e-4)
+
+
+def test_package_closed_form_and_contact_table():
+    """silodem.impact.clamped_restitution agrees with the derivation above, and the engine's
+    contact-property table of the paper's materials matches it (dt = t_c/50: restitution to
+    the first-order onset error gamma_n dt / m_eff, duration to one step at each end)."""
+    from silodem.impact import clamped_restitution, contact_properties
+    for m in (M1 / 2, M1, mass(12.5e-3, 10000.0)):
+        assert clamped_restitution(m, 2000.0, 0.03) == pytest.approx(clamped_normal(m, 2000.0, 0.03), rel=1e-12)
+    for row in contact_properties("A") + contact_properties("B"):
+        assert row["restitution_simulated"] == pytest.approx(
+            row["restitution"], abs=0.03 * row["dt_s"] / row["m_eff_kg"] + 1e-4)
+        assert abs(row["t_contact_simulated_s"] - row["t_contact_s"]) <= 2.01 * row["dt_s"]   # one step at each end

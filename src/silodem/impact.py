@@ -6,7 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import PAPER_CONTACT, ContactParams
+import math
+
+from .params import PAPER_CONTACT, ContactParams, contact_time
+from .presets import case
 from .system import System
 from .walls import Plane
 
@@ -68,3 +71,44 @@ def simulate_impact(radii, densities, velocities, angular_velocities=None,
         raise RuntimeError(f"collision did not end within {max_contact_times} contact times")
     return Impact(sim.velocities, sim.angular_velocities, in_contact * sim.dt, max_overlap,
                   sim.dt, e0, sim.kinetic_energy(), emax)
+
+
+def clamped_restitution(m_eff: float, kn: float, gamma_n: float) -> tuple[float, float]:
+    """Analytic (duration [s], restitution) of a linear spring-dashpot collision whose force
+    is clamped at zero: it ends when kn*delta + gamma_n*d(delta)/dt = 0, before the overlap
+    closes.  m_eff: reduced mass (the particle's mass against a wall) [kg]."""
+    beta, w0sq = gamma_n / (2 * m_eff), kn / m_eff
+    w = math.pi / contact_time(m_eff, kn, gamma_n)
+    te = (math.pi - math.atan2(2 * beta * w, w0sq - 2 * beta**2)) / w
+    return te, math.exp(-beta * te) * (beta / w * math.sin(w * te) - math.cos(w * te))
+
+
+def contact_properties(case_name: str, contact: ContactParams = PAPER_CONTACT, speed=0.5,
+                       dt_fraction=0.02):
+    """Normal restitution coefficient and contact duration of every contact type of a case
+    (fine-fine, fine-coarse, coarse-coarse, fine-wall, coarse-wall): analytic values next to
+    those measured with the engine at a head-on impact of ``speed`` [m/s] and time step
+    dt_fraction * t_c.  Returns a list of dicts (one per contact type)."""
+    p = case(case_name)
+    rho, radii = p["density"], {"fine": p["r_fine"], "coarse": p["r_coarse"]}
+    mass = {k: 4.0 / 3.0 * math.pi * r**3 * rho for k, r in radii.items()}
+    kinds = [("fine", "fine"), ("fine", "coarse"), ("coarse", "coarse"), ("fine", "wall"), ("coarse", "wall")]
+    rows = []
+    for a, b in kinds:
+        if b == "wall":
+            m_eff = mass[a]
+            res = simulate_impact([radii[a]], rho, [[0, 0, -speed]], contact=contact, dt_fraction=dt_fraction)
+            e_sim = res.velocities[0, 2] / speed
+        else:
+            m_eff = mass[a] * mass[b] / (mass[a] + mass[b])
+            res = simulate_impact([radii[a], radii[b]], rho, [[speed, 0, 0], [0, 0, 0]],
+                                  contact=contact, dt_fraction=dt_fraction)
+            e_sim = (res.velocities[1, 0] - res.velocities[0, 0]) / speed
+        te, e = clamped_restitution(m_eff, contact.kn, contact.gamma_n)
+        rows.append(dict(case=case_name, contact=f"{a}-{b}", m_eff_kg=m_eff,
+                         t_contact_unclamped_s=contact_time(m_eff, contact.kn, contact.gamma_n),
+                         t_contact_s=te, t_contact_simulated_s=res.duration,
+                         restitution=e, restitution_simulated=e_sim,
+                         max_overlap_over_radius=res.max_overlap / radii[a],
+                         dt_s=res.dt))
+    return rows

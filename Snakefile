@@ -1,0 +1,21 @@
+# Reproduction of Madrid, Asencio & Maza, PRE 96, 022904 (2017): silo discharge of binary
+# granular mixtures.  Run: snakemake --cores 2   (see README.md)
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/engine.smk"
+
+
+rule all:
+    input:
+        rules.contact_properties.output,
+    default_target: True

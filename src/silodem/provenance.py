@@ -1,0 +1,51 @@
+"""Provenance of every output file (config, versions, git revision) and atomic writes."""
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import platform
+import subprocess
+import tempfile
+
+import numba
+import numpy as np
+
+
+def git_revision(path=None) -> str:
+    """The checkout's git revision (with '-dirty' if modified), or 'unknown' outside git."""
+    cwd = pathlib.Path(path or __file__).resolve().parent
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True,
+                             check=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=cwd,
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return rev + ("-dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def provenance(config=None) -> dict:
+    """What produced a result: config, silodem and results versions, numba, numpy, git."""
+    from . import RESULTS_VERSION, __version__
+    return {"silodem_version": __version__, "results_version": RESULTS_VERSION,
+            "git_revision": git_revision(), "numba_version": numba.__version__,
+            "numpy_version": np.__version__, "python_version": platform.python_version(),
+            "config": json.dumps(config or {}, sort_keys=True, default=str)}
+
+
+def write_csv_atomic(table, path, config=None) -> None:
+    """Write a pandas table as CSV with '# key: value' provenance lines on top, atomically
+    (a temporary file in the same folder, then a rename): a killed job leaves no half file."""
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            for key, value in provenance(config).items():
+                f.write(f"# {key}: {value}\n")
+            table.to_csv(f, index=False)
+        os.replace(tmp, path)
+    except BaseException:
+        pathlib.Path(tmp).unlink(missing_ok=True)
+        raise
