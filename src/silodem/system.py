@@ -288,6 +288,46 @@ class System:
         self.rebuilds += nreb
         self._check_lost(lost)
 
+    def move_particles(self, indices, positions) -> None:
+        """Put particles ``indices`` at ``positions`` (K, 3) [m] at rest, with no contact
+        history (used for reinsertion).  The caller makes sure the new spots are free."""
+        idx = np.asarray(indices, dtype=np.int64).reshape(-1)
+        if idx.size == 0:
+            return
+        new = _vectors("positions", positions, idx.size)
+        if idx.min() < 0 or idx.max() >= self.n_particles or np.unique(idx).size != idx.size:
+            raise ValueError(f"indices must be distinct particle indices in [0, {self.n_particles})")
+        slot = np.empty(self.n_particles, dtype=np.int64)
+        slot[self._ids] = np.arange(self.n_particles)
+        k = slot[idx]
+        self._pos[:, k] = new.T
+        self._vel[:, k] = 0.0
+        self._omg[:, k] = 0.0
+        moved = np.zeros(self.n_particles, dtype=bool)
+        moved[k] = True
+        self._hist[:, moved[self._pi] | moved[self._pj]] = 0.0
+        self._whist[:, :, k] = 0.0
+        self._frc[:, k] = self._scal[MASS][k] * self.gravity[:, None]
+        self._trq[:, k] = 0.0
+        self._rebuild()
+        self.rebuilds += 1
+
+    def add_velocities(self, indices, dv) -> None:
+        """Add velocity changes dv (K, 3) [m/s] to particles ``indices`` (a kick)."""
+        idx = np.asarray(indices, dtype=np.int64).reshape(-1)
+        dv = _vectors("dv", dv, idx.size)
+        slot = np.empty(self.n_particles, dtype=np.int64)
+        slot[self._ids] = np.arange(self.n_particles)
+        self._vel[:, slot[idx]] += dv.T
+
+    def internal_arrays(self) -> dict:
+        """Views of the state in the engine's internal (cell-sorted) order, for fast
+        statistics: 'position', 'velocity', 'angular_velocity' (3, N), 'radius', 'mass' (N,),
+        'particle' (N,) the user index of each column.  Do not modify them."""
+        return {"position": self._pos, "velocity": self._vel, "angular_velocity": self._omg,
+                "radius": self._scal[RADIUS], "mass": self._scal[MASS], "particle": self._ids,
+                "pair_overlap": self._pdel, "wall_overlap": self._wdel}
+
     # ------------------------------------------------------------------ state read-back
     def _user_order(self, a):
         out = np.empty((self.n_particles,) + a.shape[:-1][::-1], dtype=a.dtype) if a.ndim > 1 else np.empty_like(a)

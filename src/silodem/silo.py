@@ -1,0 +1,306 @@
+"""The paper's experiment: fill a silo, open the orifice, discharge with reinsertion.
+
+Protocol (stated rules, all in the spec):
+* Fill: fine and coarse grains, pre-mixed in random order, are placed at random without overlap
+  in the silo closed by a lid (a plate without a hole) at a loose volume fraction
+  (``fill.insert_packing_fraction``), then settle under gravity until the mean kinetic energy per
+  grain is below ``fill.ke_threshold`` x m g r (mean grain) and the free-fall time from the top
+  of the insertion volume has passed.
+* Discharge: the lid is replaced by the plate with the orifice at t = 0 of the discharge.  Every
+  downward or upward crossing of z = 0 inside the orifice is logged with a uid never reused.
+  Grains below z = -reinsert_depth are put back at rest at random free spots between one and
+  four coarse radii above the free surface, keeping their species.
+* Start-up transient: the steady window opens when the crossed mass reaches
+  ``discharge.transient_mass_fraction`` x the silo's contents.  The run stops after
+  ``discharge.steady_crossings`` downward crossings in the steady window, or at
+  ``discharge.max_time`` of discharge.
+* Clog: no crossing for ``discharge.clog_time`` records a clog (time, arch height); the run
+  ends there unless ``discharge.unclog`` is set, in which case every grain within 2 R of the
+  orifice centre gets a random velocity kick of ``discharge.unclog_speed`` (uniform direction)
+  and the discharge goes on (at most ``discharge.max_clogs`` times).
+* Free surface: the 98th percentile of the heights of grains above the plate (inside the top
+  layer for any realistic fill).
+* Blow-up: non-finite state or an overlap above ``checks.max_overlap_fraction`` x radius stops
+  the run with an error naming the step and the grain; checkpoints are written only after the
+  checks pass.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .insertion import first_free_candidate, random_fill
+from .params import ContactParams
+from .spec import RunSpec
+from .system import System
+from .walls import Cylinder, OrificePlate
+
+FINE, COARSE = 0, 1
+
+
+class BlowUpError(RuntimeError):
+    """The simulation state became invalid (non-finite values or an excessive overlap)."""
+
+
+def surface_height(z) -> float:
+    """Free-surface height [m]: the 98th percentile of the heights above the plate."""
+    above = z[z > 0]
+    return float(np.percentile(above, 98)) if above.size else 0.0
+
+
+def slab_probe(pos, vel, rad, z_lo, z_hi, silo_radius):
+    """(volume fraction, volume-weighted mean downward velocity [m/s]) of the grains in the
+    slab z_lo < z < z_hi of the silo; each sphere counts with its exact volume inside it."""
+    z, r = pos[2], rad
+
+    def below(zp):
+        h = np.clip(zp - (z - r), 0.0, 2 * r)
+        return np.pi * h * h * (3 * r - h) / 3.0
+
+    v_in = below(z_hi) - below(z_lo)
+    total = v_in.sum()
+    phi = total / (np.pi * silo_radius**2 * (z_hi - z_lo))
+    v_down = float(-(v_in * vel[2]).sum() / total) if total > 0 else math.nan
+    return float(phi), v_down
+
+
+class Fill:
+    """A settled fill (the System with the lid closed) and the species of every grain."""
+
+    def __init__(self, spec: RunSpec, system: System, species: np.ndarray, settle_time: float, wall_s: float):
+        self.fill_digest = spec.fill_digest()
+        self.system = system
+        self.species = species
+        self.settle_time = settle_time
+        self.wall_s = wall_s
+        self.height = surface_height(system.positions[:, 2])
+
+
+def make_fill(spec: RunSpec, progress=None) -> Fill:
+    """Insert the grains at random in the closed silo and let them settle (module doc)."""
+    v, d = spec.values, spec.derived
+    rng = np.random.default_rng([v["seed"], 1])
+    species = np.array([FINE] * d["n_fine"] + [COARSE] * d["n_coarse"], dtype=np.int8)
+    rng.shuffle(species)
+    radii = np.where(species == FINE, v["r_fine"], v["r_coarse"])
+    rs, rc = v["silo_radius"], v["r_coarse"]
+    volume = float(np.sum(4.0 / 3.0 * np.pi * radii**3))
+    z_top = volume / (v["fill"]["insert_packing_fraction"] * np.pi * (rs - rc) ** 2) + 2 * rc
+    positions = random_fill(radii, rs, z_top, rng)
+    start = time.perf_counter()
+    sim = System(positions, radii, v["density"], contact=ContactParams(**v["contact"]),
+                 walls=[Cylinder(rs), OrificePlate(orifice_radius=0.0)],
+                 gravity=(0.0, 0.0, -v["gravity"]), dt_fraction=v["dt_fraction"])
+    m_mean, r_mean = float(sim.masses.mean()), float(radii.mean())
+    ke_limit = v["fill"]["ke_threshold"] * m_mean * v["gravity"] * r_mean
+    t_fall = math.sqrt(2 * z_top / v["gravity"])
+    while True:
+        sim.step(v["chunk_steps"])
+        ke = sim.kinetic_energy() / sim.n_particles
+        check_state(sim, v["checks"]["max_overlap_fraction"])
+        if progress:
+            progress.update(f"fill t={sim.time:.3f} s KE/grain={ke:.2e} J (target {ke_limit:.1e})")
+        if sim.time > t_fall and ke < ke_limit:
+            break
+        if sim.time > v["fill"]["max_time"]:
+            raise RuntimeError(f"the fill did not settle within fill.max_time = {v['fill']['max_time']} s "
+                               f"(KE per grain {ke:.3e} J, threshold {ke_limit:.3e} J)")
+    return Fill(spec, sim, species, sim.time, time.perf_counter() - start)
+
+
+def check_state(sim: System, max_overlap_fraction: float) -> None:
+    """Raise BlowUpError if a position or velocity is not finite or an overlap is too large."""
+    a = sim.internal_arrays()
+    for name in ("position", "velocity"):
+        bad = np.flatnonzero(~np.all(np.isfinite(a[name]), axis=0))
+        if bad.size:
+            raise BlowUpError(f"non-finite {name} of grain {a['particle'][bad[0]]} at step {sim.steps} "
+                              f"(t = {sim.time:.6f} s)")
+    r = a["radius"]
+    pdel = a["pair_overlap"]
+    if pdel.size and pdel.max() > 0:
+        p = int(np.argmax(pdel))
+        i, j = sim._pi[p], sim._pj[p]
+        if pdel[p] > max_overlap_fraction * min(r[i], r[j]):
+            raise BlowUpError(f"overlap {pdel[p]:.3e} m between grains {a['particle'][i]} and {a['particle'][j]} "
+                              f"exceeds {max_overlap_fraction} x radius at step {sim.steps} (t = {sim.time:.6f} s)")
+    wdel = a["wall_overlap"]
+    if wdel.size:
+        frac = wdel / r[None, :]
+        s, k = np.unravel_index(int(np.argmax(frac)), frac.shape)
+        if frac[s, k] > max_overlap_fraction:
+            raise BlowUpError(f"wall overlap {wdel[s, k]:.3e} m of grain {a['particle'][k]} exceeds "
+                              f"{max_overlap_fraction} x radius at step {sim.steps} (t = {sim.time:.6f} s)")
+
+
+class Discharge:
+    """One discharge run: state, logs and the protocol step (picklable for checkpoints)."""
+
+    def __init__(self, spec: RunSpec, fill: Fill):
+        if fill.fill_digest != spec.fill_digest():
+            raise ValueError("the settled fill was made from a different spec (material, sizes, chi_f, "
+                             "particle count, contact law, time step or seed differ)")
+        v = spec.values
+        self.spec_digest = spec.digest()
+        self.v = v
+        self.sim = fill.system
+        self.species = fill.species
+        self.fill_height = fill.height
+        self.fill_settle_time = fill.settle_time
+        self.rng = np.random.default_rng([v["seed"], 2])
+        self.sim.replace_wall(1, OrificePlate(orifice_radius=v["orifice_radius"]))
+        self.sim.crossing_plane_z = 0.0
+        self.t0 = self.sim.time
+        self.total_mass = float(self.sim.masses.sum())
+        lo, hi = v["probes"]["slab"]
+        self.slab = (lo * self.fill_height, hi * self.fill_height)
+        self.crossings = []               # dicts of arrays, one per chunk
+        self.next_uid = 0
+        self.crossed_mass = 0.0
+        self.steady_start = None          # discharge time [s] when the steady window opened
+        self.steady_crossings = 0
+        self.last_crossing = 0.0
+        self.reinserted = 0
+        self.reinserted_mass = 0.0
+        self.probes = []
+        self.next_probe = 0.0
+        self.clogs = []                   # (time, arch height [m], grains near the orifice)
+        self.status = "running"
+        self.wall_s = 0.0
+        self.steps_run = 0
+
+    @property
+    def t(self) -> float:
+        """Time since the orifice opened [s]."""
+        return self.sim.time - self.t0
+
+    def run_chunk(self) -> None:
+        """Advance chunk_steps steps and apply the protocol (crossings, reinsertion, probes,
+        clog detection, checks, stop rules)."""
+        v, d = self.v, self.v["discharge"]
+        start = time.perf_counter()
+        self.sim.step(v["chunk_steps"])
+        self.steps_run += v["chunk_steps"]
+        self._log_crossings()
+        self._reinsert()
+        if self.t >= self.next_probe:
+            self._probe()
+            self.next_probe += v["probes"]["interval"]
+        check_state(self.sim, v["checks"]["max_overlap_fraction"])
+        if self.t - self.last_crossing > d["clog_time"]:
+            self._clog()
+        if self.steady_start is not None and self.steady_crossings >= d["steady_crossings"]:
+            self.status = "completed"
+        elif self.t >= d["max_time"] and self.status == "running":
+            self.status = "time_limit"
+        self.wall_s += time.perf_counter() - start
+
+    def _log_crossings(self) -> None:
+        ev = self.sim.pop_crossings()
+        inside = np.hypot(ev["x"], ev["y"]) < self.v["orifice_radius"]
+        ev = {k: a[inside] for k, a in ev.items()}
+        n = ev["t"].size
+        if n == 0:
+            return
+        ev["t"] = ev["t"] - self.t0
+        ev["uid"] = np.arange(self.next_uid, self.next_uid + n, dtype=np.int64)
+        self.next_uid += n
+        sp = self.species[ev["particle"]]
+        ev["species"] = sp
+        ev["radius"] = np.where(sp == FINE, self.v["r_fine"], self.v["r_coarse"])
+        ev["mass"] = self.sim.masses[ev["particle"]]
+        self.crossings.append(ev)
+        down = ev["direction"] < 0
+        signed = np.where(down, ev["mass"], -ev["mass"])
+        if self.steady_start is None:
+            cum = self.crossed_mass + np.cumsum(signed)
+            hit = np.flatnonzero(cum >= self.v["discharge"]["transient_mass_fraction"] * self.total_mass)
+            if hit.size:
+                self.steady_start = float(ev["t"][hit[0]])
+                self.steady_crossings = int(np.sum(down[hit[0] + 1:]))
+        else:
+            self.steady_crossings += int(down.sum())
+        self.crossed_mass += float(signed.sum())
+        self.last_crossing = float(ev["t"][-1])
+
+    def _reinsert(self) -> None:
+        a = self.sim.internal_arrays()
+        z = a["position"][2]
+        slots = np.flatnonzero(z < -self.v["discharge"]["reinsert_depth"])
+        if slots.size == 0:
+            return
+        ids = a["particle"][slots].copy()
+        radii = a["radius"][slots].copy()
+        masses = a["mass"][slots].copy()
+        pos = a["position"].copy()
+        pos[:, slots] = 1e30                         # the grains being moved do not block
+        rad = a["radius"]
+        rs, rc = self.v["silo_radius"], self.v["r_coarse"]
+        base = surface_height(z)
+        new = np.empty((ids.size, 3))
+        for k, r in enumerate(radii):
+            band = 0.0
+            while True:
+                cand = self._candidates(64, rs - r, base + rc + band, base + 4 * rc + band)
+                hit = first_free_candidate(pos, rad, cand, r)
+                if hit >= 0:
+                    break
+                band += 2 * rc
+            new[k] = cand[hit]
+            pos[:, slots[k]] = new[k]
+        self.sim.move_particles(ids, new)
+        self.reinserted += ids.size
+        self.reinserted_mass += float(masses.sum())
+
+    def _candidates(self, n, rmax, z_lo, z_hi):
+        rho = rmax * np.sqrt(self.rng.random(n))
+        phi = 2 * np.pi * self.rng.random(n)
+        return np.column_stack([rho * np.cos(phi), rho * np.sin(phi), self.rng.uniform(z_lo, z_hi, n)])
+
+    def _probe(self) -> None:
+        a = self.sim.internal_arrays()
+        phi, v_down = slab_probe(a["position"], a["velocity"], a["radius"], *self.slab, self.v["silo_radius"])
+        overl = np.concatenate([a["pair_overlap"][a["pair_overlap"] > 0], a["wall_overlap"][a["wall_overlap"] > 0]])
+        self.probes.append(dict(
+            t=self.t, slab_volume_fraction=phi, slab_velocity=v_down,
+            surface_height=surface_height(a["position"][2]),
+            overlap_mean=float(overl.mean()) if overl.size else 0.0,
+            overlap_max=float(overl.max()) if overl.size else 0.0,
+            kinetic_energy=self.sim.kinetic_energy(), n_contacts=int(overl.size)))
+
+    def _clog(self) -> None:
+        a = self.sim.internal_arrays()
+        x, y, z = a["position"]
+        R = self.v["orifice_radius"]
+        near = (np.hypot(x, y) < R + self.v["r_coarse"]) & (z > 0) & (z < 3 * 2 * self.v["r_coarse"])
+        arch = float(z[near & (np.hypot(x, y) < R)].max()) if np.any(near & (np.hypot(x, y) < R)) else math.nan
+        self.clogs.append((self.t, arch, int(near.sum())))
+        d = self.v["discharge"]
+        if not d["unclog"] or len(self.clogs) > d["max_clogs"]:
+            self.status = "clogged"
+            return
+        kick = np.hypot(np.hypot(x, y), z) < 2 * R
+        ids = a["particle"][kick]
+        u = self.rng.normal(size=(ids.size, 3))
+        u *= d["unclog_speed"] / np.linalg.norm(u, axis=1)[:, None]
+        self.sim.add_velocities(ids, u)
+        self.last_crossing = self.t
+
+    def crossing_log(self) -> dict:
+        """All crossings so far as one dict of arrays (t is time since the orifice opened)."""
+        keys = ("t", "uid", "particle", "species", "radius", "mass", "x", "y", "vx", "vy", "vz", "direction")
+        if not self.crossings:
+            empty = {k: np.zeros(0) for k in keys}
+            for k in ("uid", "particle"):
+                empty[k] = np.zeros(0, dtype=np.int64)
+            empty["species"] = np.zeros(0, dtype=np.int8)
+            empty["direction"] = np.zeros(0, dtype=np.int8)
+            return empty
+        return {k: np.concatenate([c[k] for c in self.crossings]) for k in keys}
+
+    @property
+    def in_flight(self) -> int:
+        """Grains below the plate not yet reinserted."""
+        return int(np.sum(self.sim.internal_arrays()["position"][2] < 0))

@@ -1,0 +1,275 @@
+"""Run specifications: one silo-discharge run per (case, chi_f, R, seed), validated up front.
+
+A spec is a small nested mapping (YAML, read with yaml.safe_load): the paper's cases A and B
+are presets (silodem.presets) and any value can be overridden.  ``load_spec`` merges preset,
+defaults, file and ``key.sub=value`` overrides, rejects unknown keys and bad values with one
+message naming the key, the value and what is allowed, and derives the particle numbers from
+the fine mass fraction.  Physically dubious but legal choices become warnings (kept in the
+output's metadata).
+"""
+from __future__ import annotations
+
+import copy
+import json
+import math
+import pathlib
+from dataclasses import dataclass
+
+import yaml
+
+from .params import MAX_DT_FRACTION, ContactParams, contact_time
+from .presets import CASES
+
+#: Every key a spec may hold, with its default (None: derived or taken from the case preset).
+DEFAULTS = {
+    "case": "A",                  # preset of the material: 'A' or 'B'
+    "chi_f": 0.5,                 # fine mass fraction [-]
+    "density": None,              # grain density [kg/m^3] (preset)
+    "r_fine": None,               # fine radius [m] (preset)
+    "r_coarse": None,             # coarse radius [m] (preset)
+    "orifice_radius": None,       # R [m] (preset: the paper's simulated R)
+    "silo_radius": None,          # R_S [m] (default 2.5 R)
+    "n_particles": None,          # total number of grains (or give fill_height)
+    "fill_height": None,          # settled fill height [m] used to size n_particles (volume fraction 0.6)
+    "contact": {"kn": 2000.0, "kt": 2000.0 * 2 / 7, "gamma_n": 0.03, "gamma_t": 0.02, "mu": 0.55},
+    "gravity": 9.81,              # [m/s^2]
+    "dt_fraction": 0.02,          # dt / t_c of the lightest pair
+    "seed": 1,
+    "chunk_steps": 200,           # steps between Python-level checks (reinsertion, probes, ...)
+    "fill": {
+        "insert_packing_fraction": 0.3,   # volume fraction of the random loose insertion
+        "ke_threshold": 1.0e-4,           # settled when mean KE per grain < this x m g r (means)
+        "max_time": 3.0,                  # [s] simulated settling time before giving up
+    },
+    "discharge": {
+        "transient_mass_fraction": 0.1,   # crossed mass (x silo contents) excluded as start-up
+        "steady_crossings": 2000,         # stop after this many crossings in the steady window
+        "max_time": 10.0,                 # [s] simulated discharge time limit (stop rule too)
+        "clog_time": 0.25,                # [s] without a crossing = clog
+        "unclog": False,                  # after a clog: kick the grains near the orifice and go on
+        "unclog_speed": 0.1,              # [m/s] magnitude of the random unclogging kicks
+        "max_clogs": 5,                   # with unclog: give up after this many clogs
+        "reinsert_depth": None,           # [m] reinsert below z = -depth (default 5 r_coarse)
+    },
+    "probes": {
+        "interval": 0.01,                 # [s] simulated time between bulk samples
+        "slab": [0.35, 0.65],             # slab [z_lo, z_hi] as fractions of the settled fill height
+    },
+    "checks": {"max_overlap_fraction": 0.5},  # stop if an overlap exceeds this x radius
+    "checkpoint": {"interval_wall_s": 60.0},  # [s] wall time between checkpoints
+    "output": {"snapshot_interval": None},    # [s] simulated time between snapshots (None: off)
+}
+
+SPECIES = ("fine", "coarse")
+
+
+class SpecError(ValueError):
+    """A run spec with an unknown key or an invalid value."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """A validated spec (``values``, nested dict) with its derived quantities and warnings."""
+
+    values: dict
+    derived: dict
+    warnings: tuple
+
+    def __getitem__(self, key):
+        return self.values[key]
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.values, sort_keys=True)
+
+    def digest(self) -> str:
+        """Stable text of the values, used to match checkpoints and fills to their spec."""
+        return json.dumps(self.values, sort_keys=True)
+
+    def fill_digest(self) -> str:
+        """The part of the spec the settled fill depends on (not R or the discharge rules)."""
+        keep = {k: v for k, v in self.values.items()
+                if k not in ("orifice_radius", "discharge", "probes", "checkpoint", "output", "checks")}
+        return json.dumps(keep, sort_keys=True)
+
+
+def _merge(base: dict, extra: dict, where: str = "") -> dict:
+    out = copy.deepcopy(base)
+    for key, value in extra.items():
+        path = f"{where}{key}"
+        if key not in base:
+            allowed = ", ".join(sorted(base))
+            raise SpecError(f"unknown key '{path}' in run spec; allowed here: {allowed}")
+        if isinstance(base[key], dict):
+            if not isinstance(value, dict):
+                raise SpecError(f"'{path}' must be a mapping with keys {sorted(base[key])}, got {value!r}")
+            out[key] = _merge(base[key], value, path + ".")
+        else:
+            out[key] = value
+    return out
+
+
+def parse_override(text: str) -> dict:
+    """'discharge.max_time=2.5' -> {'discharge': {'max_time': 2.5}} (value parsed as YAML)."""
+    if "=" not in text:
+        raise SpecError(f"override {text!r} must look like key=value or section.key=value")
+    key, raw = text.split("=", 1)
+    value = yaml.safe_load(raw)
+    out = value
+    for part in reversed(key.strip().split(".")):
+        out = {part: out}
+    return out
+
+
+def load_spec(source=None, overrides=()) -> RunSpec:
+    """Validated RunSpec from a YAML file path, a mapping or None, plus override strings."""
+    if source is None:
+        data = {}
+    elif isinstance(source, dict):
+        data = copy.deepcopy(source)
+    else:
+        path = pathlib.Path(source)
+        if not path.is_file():
+            raise SpecError(f"run spec file {path} not found")
+        data = yaml.safe_load(path.read_text()) or {}
+        if not isinstance(data, dict):
+            raise SpecError(f"run spec {path} must be a YAML mapping, got {type(data).__name__}")
+    for text in overrides:
+        data = _deep_update(data, parse_override(text))
+    values = _merge(DEFAULTS, data)
+    return _validate(values)
+
+
+def _deep_update(a: dict, b: dict) -> dict:
+    out = copy.deepcopy(a)
+    for k, v in b.items():
+        out[k] = _deep_update(out.get(k, {}), v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _number(values, key, low=None, high=None, low_open=True, integer=False):
+    """Check values[key] (dotted path) is a number in range; returns it as float/int."""
+    node = values
+    *parents, leaf = key.split(".")
+    for p in parents:
+        node = node[p]
+    v = node[leaf]
+    kind = "an integer" if integer else "a number"
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not float(v).is_integer()):
+        raise SpecError(f"'{key}' = {v!r} must be {kind}")
+    if not math.isfinite(v):
+        raise SpecError(f"'{key}' = {v!r} must be finite")
+    if low is not None and (v <= low if low_open else v < low):
+        raise SpecError(f"'{key}' = {v!r} must be {'>' if low_open else '>='} {low}")
+    if high is not None and v > high:
+        raise SpecError(f"'{key}' = {v!r} must be <= {high}")
+    node[leaf] = int(v) if integer else float(v)
+    return node[leaf]
+
+
+def number_fraction(chi_f: float, m_fine: float, m_coarse: float) -> float:
+    """Fine number fraction n_f = (chi_f/m_f) / (chi_f/m_f + (1 - chi_f)/m_c)."""
+    a, b = chi_f / m_fine, (1.0 - chi_f) / m_coarse
+    return a / (a + b)
+
+
+def _validate(v: dict) -> RunSpec:
+    if v["case"] not in CASES:
+        raise SpecError(f"'case' = {v['case']!r} is not a preset; allowed: {sorted(CASES)}")
+    preset = CASES[v["case"]]
+    for key, pkey in (("density", "density"), ("r_fine", "r_fine"), ("r_coarse", "r_coarse"),
+                      ("orifice_radius", "orifice_radius")):
+        if v[key] is None:
+            v[key] = preset[pkey]
+        _number(v, key, low=0)
+    if v["r_fine"] > v["r_coarse"]:
+        raise SpecError(f"'r_fine' = {v['r_fine']} must not exceed 'r_coarse' = {v['r_coarse']}")
+    _number(v, "chi_f", low=0, high=1, low_open=False)
+    R, rf, rc = v["orifice_radius"], v["r_fine"], v["r_coarse"]
+    if v["silo_radius"] is None:
+        v["silo_radius"] = 2.5 * R
+    RS = _number(v, "silo_radius", low=0)
+    if R >= RS:
+        raise SpecError(f"'orifice_radius' = {R} m must be smaller than 'silo_radius' = {RS} m")
+    if RS < 2 * rc:
+        raise SpecError(f"'silo_radius' = {RS} m is too small for grains of radius {rc} m (needs >= {2 * rc})")
+    for key in ("kn",):
+        _number(v, f"contact.{key}", low=0)
+    for key in ("kt", "gamma_n", "gamma_t", "mu"):
+        _number(v, f"contact.{key}", low=0, low_open=False)
+    _number(v, "gravity", low=0)
+    if _number(v, "dt_fraction", low=0) > MAX_DT_FRACTION:
+        raise SpecError(f"'dt_fraction' = {v['dt_fraction']} is above the safe limit {MAX_DT_FRACTION} "
+                        "(time step as a fraction of the shortest contact time)")
+    _number(v, "seed", low=0, low_open=False, integer=True)
+    _number(v, "chunk_steps", low=0, integer=True)
+    _number(v, "fill.insert_packing_fraction", low=0, high=0.45)
+    _number(v, "fill.ke_threshold", low=0)
+    _number(v, "fill.max_time", low=0)
+    _number(v, "discharge.transient_mass_fraction", low=0, low_open=False)
+    _number(v, "discharge.steady_crossings", low=0, integer=True)
+    _number(v, "discharge.max_time", low=0)
+    _number(v, "discharge.clog_time", low=0)
+    _number(v, "discharge.unclog_speed", low=0)
+    _number(v, "discharge.max_clogs", low=0, integer=True)
+    if not isinstance(v["discharge"]["unclog"], bool):
+        raise SpecError(f"'discharge.unclog' = {v['discharge']['unclog']!r} must be true or false")
+    if v["discharge"]["reinsert_depth"] is None:
+        v["discharge"]["reinsert_depth"] = 5 * rc
+    _number(v, "discharge.reinsert_depth", low=0)
+    _number(v, "probes.interval", low=0)
+    slab = v["probes"]["slab"]
+    if not (isinstance(slab, (list, tuple)) and len(slab) == 2
+            and all(isinstance(s, (int, float)) and not isinstance(s, bool) for s in slab)
+            and 0 <= slab[0] < slab[1] <= 1):
+        raise SpecError(f"'probes.slab' = {slab!r} must be [z_lo, z_hi] with 0 <= z_lo < z_hi <= 1 "
+                        "(fractions of the settled fill height)")
+    v["probes"]["slab"] = [float(s) for s in slab]
+    _number(v, "checks.max_overlap_fraction", low=0, high=1)
+    _number(v, "checkpoint.interval_wall_s", low=0)
+    if v["output"]["snapshot_interval"] is not None:
+        _number(v, "output.snapshot_interval", low=0)
+
+    rho = v["density"]
+    m_f, m_c = (4.0 / 3.0 * math.pi * r**3 * rho for r in (rf, rc))
+    chi = v["chi_f"]
+    n_f_frac = number_fraction(chi, m_f, m_c)
+    mean_volume = 4.0 / 3.0 * math.pi * (n_f_frac * rf**3 + (1 - n_f_frac) * rc**3)
+    area = math.pi * RS**2
+    if v["n_particles"] is None and v["fill_height"] is None:
+        raise SpecError("give either 'n_particles' or 'fill_height' (m): the spec sets neither")
+    if v["n_particles"] is not None and v["fill_height"] is not None:
+        raise SpecError("give only one of 'n_particles' and 'fill_height', not both")
+    if v["n_particles"] is not None:
+        n = _number(v, "n_particles", low=0, integer=True)
+        height = n * mean_volume / (0.6 * area)
+    else:
+        height = _number(v, "fill_height", low=0)
+        n = max(1, int(round(0.6 * area * height / mean_volume)))
+    if height < 4 * rc:
+        raise SpecError(f"the fill of {n} grains is only {height:.4g} m high in a silo of radius {RS} m: "
+                        f"needs at least 4 coarse radii ({4 * rc:.4g} m); raise n_particles or fill_height")
+    n_fine = int(round(n_f_frac * n))
+    if 0 < chi < 1:
+        n_fine = min(max(n_fine, 1), n - 1)
+    n_coarse = n - n_fine
+    contact = ContactParams(**v["contact"])
+    m_light = m_f if n_fine > 0 else m_c
+    tc = contact_time(m_light / 2, contact.kn, contact.gamma_n)
+    r_e = chi * rf + (1 - chi) * rc
+    warnings = []
+    if R < 2.5 * 2 * rc:
+        warnings.append(f"orifice radius R = {R} m is below 2.5 coarse diameters ({5 * rc:.4g} m): clogging is likely")
+    if RS < 2.5 * R:
+        warnings.append(f"silo radius R_S = {RS} m is below 2.5 R ({2.5 * R:.4g} m): the silo wall may affect the flow")
+    if height < 1.2 * 2 * RS:
+        warnings.append(f"fill height {height:.4g} m is below 1.2 silo diameters ({2.4 * RS:.4g} m): "
+                        "the Janssen effect does not yet screen the fill height")
+    derived = {
+        "n_particles": n, "n_fine": n_fine, "n_coarse": n_coarse,
+        "fine_number_fraction": n_fine / n, "fine_mass_fraction_actual": n_fine * m_f / (n_fine * m_f + n_coarse * m_c),
+        "mass_fine_kg": m_f, "mass_coarse_kg": m_c, "r_e_m": r_e, "R_over_r_e": R / r_e,
+        "fill_height_estimate_m": height, "contact_time_lightest_pair_s": tc, "dt_s": v["dt_fraction"] * tc,
+        "contact_time_coarse_wall_s": contact_time(m_c, contact.kn, contact.gamma_n),
+        "total_mass_kg": n_fine * m_f + n_coarse * m_c,
+    }
+    return RunSpec(values=v, derived=derived, warnings=tuple(warnings))
