@@ -76,7 +76,7 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
         "total_mass_kg": run.total_mass,
         "crossed_mass_kg": run.crossed_mass,
         "reinserted": run.reinserted, "reinserted_mass_kg": run.reinserted_mass,
-        "in_flight": run.in_flight,
+        "in_flight": run.in_flight[0], "in_flight_mass_kg": run.in_flight[1],
         "n_particles": run.sim.n_particles,
         "steps": run.steps_run,
         "dt_s": run.sim.dt,

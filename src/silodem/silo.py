@@ -301,6 +301,8 @@ class Discharge:
         return {k: np.concatenate([c[k] for c in self.crossings]) for k in keys}
 
     @property
-    def in_flight(self) -> int:
-        """Grains below the plate not yet reinserted."""
-        return int(np.sum(self.sim.internal_arrays()["position"][2] < 0))
+    def in_flight(self) -> tuple[int, float]:
+        """Number and mass [kg] of the grains below the plate not yet reinserted."""
+        a = self.sim.internal_arrays()
+        below = a["position"][2] < 0
+        return int(below.sum()), float(a["mass"][below].sum())

@@ -1,0 +1,156 @@
+"""Silo discharge runs, small enough for CI: mass balance, Beverloo, no segregation,
+determinism, and resumption after kill -9 (a real subprocess)."""
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from silodem import runner
+from silodem.output import TIMING_ATTRS
+from silodem.spec import load_spec
+from silodem.summary import flow_rate
+
+MONO = {"case": "A", "chi_f": 1.0, "n_particles": 4000, "orifice_radius": 7.0e-3, "silo_radius": 17.5e-3,
+        "discharge": {"steady_crossings": 600}, "seed": 3}
+BINARY = {"case": "A", "chi_f": 0.5, "n_particles": 4000, "orifice_radius": 7.5e-3, "silo_radius": 18.75e-3,
+          "discharge": {"steady_crossings": 800}, "seed": 4}
+TINY = {"case": "A", "chi_f": 0.5, "n_particles": 600, "orifice_radius": 5.0e-3, "silo_radius": 12.0e-3,
+        "discharge": {"steady_crossings": 100, "transient_mass_fraction": 0.05}, "seed": 5,
+        "checkpoint": {"interval_wall_s": 0.3}}
+
+
+@pytest.fixture(scope="module")
+def mono(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mono") / "run.nc"
+    runner.run(load_spec(MONO), out)
+    with xr.open_dataset(out) as ds:
+        yield ds.load()
+
+
+@pytest.fixture(scope="module")
+def binary(tmp_path_factory):
+    out = tmp_path_factory.mktemp("binary") / "run.nc"
+    runner.run(load_spec(BINARY), out)
+    with xr.open_dataset(out) as ds:
+        yield ds.load()
+
+
+def steady(ds):
+    down = ds.direction.values < 0
+    sel = down & (ds.crossing_time.values >= ds.attrs["steady_start_s"])
+    return sel
+
+
+@pytest.mark.parametrize("which", ["mono", "binary"])
+def test_mass_balance_and_particle_count(which, request):
+    """Net crossed mass = reinserted mass + mass in flight below the plate; the number of
+    grains is constant; uids are unique and consecutive; every crossing is inside the orifice."""
+    ds = request.getfixturevalue(which)
+    a = ds.attrs
+    signed = np.where(ds.direction.values < 0, ds.mass.values, -ds.mass.values).sum()
+    assert signed == pytest.approx(a["reinserted_mass_kg"] + a["in_flight_mass_kg"], rel=1e-12)
+    assert a["crossed_mass_kg"] == pytest.approx(signed, rel=1e-12)
+    spec = load_spec(MONO if which == "mono" else BINARY)
+    assert a["n_particles"] == spec.derived["n_particles"]
+    np.testing.assert_array_equal(ds.uid.values, np.arange(ds.sizes["crossing"]))
+    assert np.all(np.hypot(ds.x.values, ds.y.values) < spec["orifice_radius"])
+    assert a["status"] == "completed" and a["steady_crossings"] >= spec["discharge"]["steady_crossings"]
+
+
+def test_monodisperse_flow_is_steady_and_close_to_beverloo(mono):
+    """D/d = 7 monodisperse glass beads: W within 25 % of Beverloo (C = 0.58, k = 1.5) with
+    the bulk density rho phi_B measured in the slab probe, and the flow is steady: the rates
+    of the two halves of the steady window agree within three combined standard errors."""
+    a = mono.attrs
+    sel = steady(mono)
+    t, m = mono.crossing_time.values[sel], mono.mass.values[sel]
+    t0, t1 = a["steady_start_s"], a["steady_end_s"]
+    w, err, _ = flow_rate(t, m, t0, t1)
+    probes = mono.probe_time.values >= t0
+    phi_b = float(mono.slab_volume_fraction.values[probes].mean())
+    assert 0.5 < phi_b < 0.66
+    d, D = 2e-3, 14e-3
+    w_bev = 0.58 * 2400 * phi_b * math.sqrt(9.81) * (D - 1.5 * d) ** 2.5
+    assert abs(w / w_bev - 1) < 0.25, (w, w_bev)
+    mid = 0.5 * (t0 + t1)
+    w1, e1, _ = flow_rate(t, m, t0, mid)
+    w2, e2, _ = flow_rate(t, m, mid, t1)
+    assert abs(w1 - w2) < 3 * math.hypot(e1, e2), (w1, e1, w2, e2)
+    # the bulk check W = rho phi_B pi R_S^2 v_S (mass conservation through the slab)
+    v_s = float(mono.slab_velocity.values[probes].mean())
+    assert 2400 * phi_b * math.pi * 17.5e-3**2 * v_s == pytest.approx(w, rel=0.3)
+
+
+def test_binary_outflow_keeps_the_bulk_fine_fraction(binary):
+    """chi_f = 0.5, size ratio 1.5: the fine number fraction of the steady outflow equals the
+    bulk one within three binomial standard errors (no segregation during discharge)."""
+    sel = steady(binary)
+    fine = binary.species.values[sel] == 0
+    n = fine.size
+    spec = load_spec(BINARY)
+    nf = spec.derived["fine_number_fraction"]
+    sigma = math.sqrt(nf * (1 - nf) / n)
+    assert abs(fine.mean() - nf) < 3 * sigma, (fine.mean(), nf, sigma, n)
+
+
+def comparable(path):
+    with xr.open_dataset(path) as ds:
+        ds = ds.load()
+    for key in TIMING_ATTRS:
+        ds.attrs.pop(key, None)
+    return ds
+
+
+def cli(*args):
+    return [sys.executable, "-m", "silodem.cli", *args]
+
+
+def test_same_spec_same_file_and_kill9_resume(tmp_path):
+    """Determinism and restart: the same spec and seed give identical files (apart from
+    timing metadata), in this process and in a subprocess; a subprocess killed with SIGKILL
+    after writing a checkpoint, then started again with the same command, resumes from the
+    checkpoint and ends with the same file as an uninterrupted run."""
+    spec_file = tmp_path / "tiny.yaml"
+    import yaml
+    spec_file.write_text(yaml.safe_dump(TINY))
+    ref = tmp_path / "ref.nc"
+    runner.run(load_spec(spec_file), ref)
+    again = tmp_path / "again.nc"
+    subprocess.run(cli("run", str(spec_file), "--out", str(again), "--quiet"), check=True, timeout=600)
+    xr.testing.assert_identical(comparable(ref), comparable(again))
+
+    out = tmp_path / "killed.nc"
+    ckpt = runner.checkpoint_path(out)
+    proc = subprocess.Popen(cli("run", str(spec_file), "--out", str(out), "--quiet"))
+    deadline = time.monotonic() + 300
+    while not ckpt.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run finished before a checkpoint could be interrupted"
+    time.sleep(0.4)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not out.exists() and ckpt.exists()
+    resumed = subprocess.run(cli("run", str(spec_file), "--out", str(out)), capture_output=True, text=True,
+                             timeout=600, check=True)
+    assert "resuming from" in resumed.stderr
+    assert not ckpt.exists()
+    xr.testing.assert_identical(comparable(ref), comparable(out))
+
+
+def test_cli_info_and_errors(tmp_path, mono):
+    """'silodem info' summarises a run; a bad spec fails with the key named and exit code 2."""
+    path = tmp_path / "mono.nc"
+    mono.to_netcdf(path)
+    out = subprocess.run(cli("info", str(path)), capture_output=True, text=True, check=True).stdout
+    assert "W = " in out and "kg/s" in out and "completed" in out
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("chi_f: 3\nn_particles: 1000\n")
+    res = subprocess.run(cli("run", str(bad), "--out", str(tmp_path / "x.nc")), capture_output=True, text=True)
+    assert res.returncode == 2 and "'chi_f' = 3 must be <= 1" in res.stderr
+    assert not (tmp_path / "x.nc").exists()

@@ -1,0 +1,83 @@
+"""Run specs: presets, derived particle numbers, clear errors and warnings."""
+import math
+
+import pytest
+
+from silodem.spec import SpecError, load_spec, number_fraction, parse_override
+
+
+def test_case_b_number_fractions_match_the_paper():
+    """Case B: chi_f = 0.02, 0.06, 0.16 are fine number fractions of about 0.25, 0.5, 0.75
+    (paper Sec. II B), derived from the mass fraction with m = 4/3 pi r^3 rho."""
+    for chi, nf in ((0.02, 0.25), (0.06, 0.5), (0.16, 0.75)):
+        s = load_spec({"case": "B", "chi_f": chi, "n_particles": 4000})
+        assert s.derived["fine_number_fraction"] == pytest.approx(nf, abs=0.02)
+        assert s.derived["n_fine"] + s.derived["n_coarse"] == 4000
+        assert s.derived["r_e_m"] == pytest.approx(chi * 5e-3 + (1 - chi) * 12.5e-3)
+    assert number_fraction(0.0, 1, 2) == 0.0 and number_fraction(1.0, 1, 2) == 1.0
+
+
+def test_preset_values_and_overrides():
+    """Preset values fill unset keys; files, mappings and key=value overrides change them."""
+    s = load_spec({"n_particles": 20000}, ["chi_f=0.16", "discharge.max_time=2.5", "contact.mu=0.3"])
+    assert s["density"] == 2400.0 and s["r_fine"] == 1e-3 and s["orifice_radius"] == 1.5e-2
+    assert s["chi_f"] == 0.16 and s["discharge"]["max_time"] == 2.5 and s["contact"]["mu"] == 0.3
+    assert s["silo_radius"] == pytest.approx(2.5 * 1.5e-2)
+    assert parse_override("a.b=[1, 2]") == {"a": {"b": [1, 2]}}
+
+
+def test_fill_height_sizes_the_particle_count():
+    """fill_height [m] gives N = 0.6 pi R_S^2 H / mean grain volume."""
+    s = load_spec({"fill_height": 0.1, "chi_f": 1.0, "orifice_radius": 0.01, "silo_radius": 0.02})
+    n = 0.6 * math.pi * 0.02**2 * 0.1 / (4 / 3 * math.pi * 1e-3**3)
+    assert s.derived["n_particles"] == round(n)
+
+
+@pytest.mark.parametrize("spec, pattern", [
+    ({"chi_f": 1.5}, r"'chi_f' = 1.5 must be <= 1"),
+    ({"chi_f": -0.1}, r"'chi_f' = -0.1 must be >= 0"),
+    ({"r_fine": -1e-3}, r"'r_fine' = -0.001 must be > 0"),
+    ({"density": 0}, r"'density' = 0 must be > 0"),
+    ({"orifice_radius": 0.05, "silo_radius": 0.04}, r"'orifice_radius' = 0.05 m must be smaller than 'silo_radius'"),
+    ({"silo_radius": 0.002, "orifice_radius": 0.001}, r"'silo_radius' = 0.002 m is too small"),
+    ({"dt_fraction": 0.2}, r"'dt_fraction' = 0.2 is above the safe limit"),
+    ({"colour": "red"}, r"unknown key 'colour'"),
+    ({"discharge": {"steady": 3}}, r"unknown key 'discharge.steady'"),
+    ({"case": "C"}, r"'case' = 'C' is not a preset"),
+    ({"discharge": {"unclog": "yes"}}, r"'discharge.unclog' = 'yes' must be true or false"),
+    ({"probes": {"slab": [0.7, 0.3]}}, r"'probes.slab'"),
+    ({"n_particles": 10, "fill_height": None}, r"fill of 10 grains is only"),
+    ({"seed": 1.5}, r"'seed' = 1.5 must be an integer"),
+])
+def test_bad_specs_fail_with_the_key_and_value(spec, pattern):
+    """Each invalid value fails before any work, naming the key, the value and what is allowed."""
+    spec = {"n_particles": 2000, **spec}
+    with pytest.raises(SpecError, match=pattern):
+        load_spec(spec)
+
+
+def test_n_particles_or_fill_height_exactly_one():
+    with pytest.raises(SpecError, match="either 'n_particles' or 'fill_height'"):
+        load_spec({})
+    with pytest.raises(SpecError, match="only one of"):
+        load_spec({"n_particles": 100, "fill_height": 0.1})
+
+
+def test_dubious_choices_are_warnings():
+    """R below 2.5 coarse diameters, a silo narrower than 2.5 R, a fill lower than 1.2 silo
+    diameters: legal, but each gives a warning."""
+    s = load_spec({"n_particles": 500, "orifice_radius": 0.006, "silo_radius": 0.012})
+    text = " ".join(s.warnings)
+    assert "clogging is likely" in text and "below 2.5 R" in text and "Janssen" in text
+    assert load_spec({"n_particles": 200000}).warnings == ()
+
+
+def test_spec_file_is_read_with_the_safe_loader(tmp_path):
+    """YAML tags that would construct Python objects are refused."""
+    p = tmp_path / "bad.yaml"
+    p.write_text("case: !!python/object/apply:os.system ['echo hacked']\n")
+    with pytest.raises(Exception, match="could not determine a constructor|ConstructorError"):
+        load_spec(p)
+    q = tmp_path / "ok.yaml"
+    q.write_text("case: B\nchi_f: 0.06\nn_particles: 3000\n")
+    assert load_spec(q)["density"] == 10000.0
