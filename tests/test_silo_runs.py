@@ -154,3 +154,66 @@ def test_cli_info_and_errors(tmp_path, mono):
     res = subprocess.run(cli("run", str(bad), "--out", str(tmp_path / "x.nc")), capture_output=True, text=True)
     assert res.returncode == 2 and "'chi_f' = 3 must be <= 1" in res.stderr
     assert not (tmp_path / "x.nc").exists()
+
+
+def test_small_orifice_clogs_and_the_run_ends(tmp_path):
+    """D/d = 1.6: an arch forms at once; the run records the clog (time, arch height) and
+    ends, instead of waiting for max_time; with unclog on, kicks break arches and the run
+    goes on until max_clogs."""
+    spec = {"case": "A", "chi_f": 1.0, "n_particles": 400, "orifice_radius": 1.6e-3, "silo_radius": 8e-3,
+            "discharge": {"clog_time": 0.03, "max_time": 5.0}, "seed": 6}
+    out = tmp_path / "clog.nc"
+    runner.run(load_spec(spec), out)
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["status"] == "clogged" and ds.attrs["clogged"] == 1
+        assert ds.sizes["clog"] == 1 and ds.attrs["discharge_time_s"] < 1.0
+        assert ds.clog_time.values[0] > 0.03
+        assert ds.clog_arch_height.values[0] > 0
+    spec["discharge"].update(unclog=True, max_clogs=2, unclog_speed=0.3)
+    runner.run(load_spec(spec), out)
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["status"] == "clogged" and ds.sizes["clog"] == 3
+
+
+def test_blow_up_is_reported_with_step_and_grain(tmp_path):
+    """An overlap above checks.max_overlap_fraction stops the run with a message naming the
+    step and the grains (CLI exit code 3); a non-finite state is caught the same way."""
+    import silodem
+    from silodem.silo import BlowUpError, check_state
+    spec_file = tmp_path / "s.yaml"
+    import yaml
+    spec_file.write_text(yaml.safe_dump({**TINY, "checks": {"max_overlap_fraction": 1e-4}}))
+    res = subprocess.run(cli("fill", str(spec_file), "--out", str(tmp_path / "f.fill"), "--quiet"),
+                         capture_output=True, text=True)
+    assert res.returncode == 3
+    assert "exceeds 0.0001 x radius at step" in res.stderr and "grain" in res.stderr
+    sim = silodem.System([[0, 0, 0.01], [0, 0, 0.02]], [1e-3, 1e-3], 2400.0)
+    a = sim.internal_arrays()
+    a["velocity"][1, np.flatnonzero(a["particle"] == 1)[0]] = np.nan     # as a blow-up would
+    with pytest.raises(BlowUpError, match="non-finite velocity of grain 1 at step 0"):
+        check_state(sim, 0.5)
+
+
+def test_shared_fill_and_snapshot(tmp_path):
+    """'silodem fill' saves a settled state that 'silodem run --fill' uses (same result as
+    filling in the run) and that 'silodem snapshot' exports as extended XYZ; a fill made from
+    another material spec is refused."""
+    import yaml
+    spec_file = tmp_path / "tiny.yaml"
+    spec_file.write_text(yaml.safe_dump({**TINY, "discharge": {**TINY["discharge"], "steady_crossings": 30}}))
+    fill = tmp_path / "tiny.fill"
+    subprocess.run(cli("fill", str(spec_file), "--out", str(fill), "--quiet"), check=True)
+    a, b = tmp_path / "a.nc", tmp_path / "b.nc"
+    subprocess.run(cli("run", str(spec_file), "--out", str(a), "--fill", str(fill), "--quiet",
+                       "--set", "orifice_radius=0.0055"), check=True)
+    subprocess.run(cli("run", str(spec_file), "--out", str(b), "--quiet", "--set", "orifice_radius=0.0055"), check=True)
+    ca, cb = comparable(a), comparable(b)
+    xr.testing.assert_identical(ca.drop_attrs(), cb.drop_attrs())
+    res = subprocess.run(cli("run", str(spec_file), "--out", str(a), "--fill", str(fill), "--set", "chi_f=0.4"),
+                         capture_output=True, text=True)
+    assert res.returncode == 2 and "different run spec" in res.stderr
+    xyz = tmp_path / "fill.xyz"
+    subprocess.run(cli("snapshot", str(fill), "--out", str(xyz)), check=True)
+    lines = xyz.read_text().splitlines()
+    assert int(lines[0]) == 600 and "Properties=species:S:1:pos:R:3:radius:R:1" in lines[1]
+    assert {ln.split()[0] for ln in lines[2:]} == {"fine", "coarse"}

@@ -5,6 +5,7 @@ import argparse
 import json
 import sys
 
+from .silo import BlowUpError
 from .spec import SpecError, load_spec
 
 
@@ -60,6 +61,10 @@ def main(argv=None) -> int:
     except (SpecError, ValueError, FileNotFoundError) as exc:
         print(f"silodem: error: {exc}", file=sys.stderr)
         return 2
+    except BlowUpError as exc:
+        print(f"silodem: the simulation blew up: {exc}; the last checkpoint (if any) is kept",
+              file=sys.stderr)
+        return 3
 
 
 def info(path) -> str:

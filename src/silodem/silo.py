@@ -11,7 +11,9 @@ Protocol (stated rules, all in the spec):
   Grains below z = -reinsert_depth are put back at rest at random free spots between one and
   four coarse radii above the free surface, keeping their species.
 * Start-up transient: the steady window opens when the crossed mass reaches
-  ``discharge.transient_mass_fraction`` x the silo's contents.  The run stops after
+  ``discharge.transient_mass_fraction`` x the silo's contents, or, if
+  ``discharge.transient_time`` is set, at that time after the opening (better for tall silos,
+  whose contents take long to cross while the flow is steady after a few R/sqrt(g R)).  The run stops after
   ``discharge.steady_crossings`` downward crossings in the steady window, or at
   ``discharge.max_time`` of discharge.
 * Clog: no crossing for ``discharge.clog_time`` records a clog (time, arch height); the run
@@ -215,8 +217,11 @@ class Discharge:
         down = ev["direction"] < 0
         signed = np.where(down, ev["mass"], -ev["mass"])
         if self.steady_start is None:
-            cum = self.crossed_mass + np.cumsum(signed)
-            hit = np.flatnonzero(cum >= self.v["discharge"]["transient_mass_fraction"] * self.total_mass)
+            if self.v["discharge"]["transient_time"] is not None:
+                hit = np.flatnonzero(ev["t"] >= self.v["discharge"]["transient_time"])
+            else:
+                cum = self.crossed_mass + np.cumsum(signed)
+                hit = np.flatnonzero(cum >= self.v["discharge"]["transient_mass_fraction"] * self.total_mass)
             if hit.size:
                 self.steady_start = float(ev["t"][hit[0]])
                 self.steady_crossings = int(np.sum(down[hit[0] + 1:]))
