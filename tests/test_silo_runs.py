@@ -25,20 +25,21 @@ TINY = {"case": "A", "chi_f": 0.5, "n_particles": 600, "orifice_radius": 5.0e-3,
         "checkpoint": {"interval_wall_s": 0.3}}
 
 
+def simulated(tmp_path_factory, name, spec):
+    out = tmp_path_factory.mktemp(name) / "run.nc"
+    runner.run(load_spec(spec), out)
+    with xr.open_dataset(out) as ds:
+        return ds.load()
+
+
 @pytest.fixture(scope="module")
 def mono(tmp_path_factory):
-    out = tmp_path_factory.mktemp("mono") / "run.nc"
-    runner.run(load_spec(MONO), out)
-    with xr.open_dataset(out) as ds:
-        yield ds.load()
+    return simulated(tmp_path_factory, "mono", MONO)
 
 
 @pytest.fixture(scope="module")
 def binary(tmp_path_factory):
-    out = tmp_path_factory.mktemp("binary") / "run.nc"
-    runner.run(load_spec(BINARY), out)
-    with xr.open_dataset(out) as ds:
-        yield ds.load()
+    return simulated(tmp_path_factory, "binary", BINARY)
 
 
 def steady(ds):

@@ -6,7 +6,6 @@ boundary) and ends with the same result as an uninterrupted run.
 """
 from __future__ import annotations
 
-import math
 import pathlib
 import time
 
@@ -57,13 +56,9 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
     target = spec["discharge"]["steady_crossings"]
     while disc.status == "running":
         disc.run_chunk()
-        if snap_every and disc.t >= getattr(disc, "next_snapshot", 0.0):
+        if snap_every and disc.t >= disc.next_snapshot:
             _snapshot(disc, out, snap_every)
-        rate = disc.steady_crossings / disc.wall_s if disc.wall_s > 0 else 0.0
-        eta = (target - disc.steady_crossings) / rate if rate > 0 and disc.steady_start is not None else math.nan
-        progress.update(f"t={disc.t:.4f} s  crossings={disc.next_uid}  steady={disc.steady_crossings}/{target}"
-                        f"  reinserted={disc.reinserted}  ETA {eta:.0f} s" if eta == eta else
-                        f"t={disc.t:.4f} s  crossings={disc.next_uid}  (start-up transient)")
+        progress.update(_progress_text(disc, target))
         if time.monotonic() - last_save >= interval and disc.status == "running":
             save_state(ckpt, "checkpoint", spec.digest(), {"run": disc, "fill_wall_s": fill_wall_s})
             last_save = time.monotonic()
@@ -73,6 +68,15 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
                   f"t = {disc.t:.4f} s, {disc.sim.n_particles * disc.steps_run / max(disc.wall_s, 1e-9):.3g} "
                   f"particle-steps/s -> {out}")
     return out
+
+
+def _progress_text(disc: Discharge, target: int) -> str:
+    head = f"t={disc.t:.4f} s  crossings={disc.next_uid}"
+    if disc.steady_start is None:
+        return head + "  (start-up transient)"
+    rate = disc.steady_crossings / disc.wall_s if disc.wall_s > 0 else 0.0
+    eta = f"{(target - disc.steady_crossings) / rate:.0f} s" if rate > 0 else "?"
+    return head + f"  steady={disc.steady_crossings}/{target}  reinserted={disc.reinserted}  ETA {eta}"
 
 
 def _snapshot(disc: Discharge, out, every) -> None:

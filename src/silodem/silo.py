@@ -124,7 +124,7 @@ def check_state(sim: System, max_overlap_fraction: float) -> None:
     pdel = a["pair_overlap"]
     if pdel.size and pdel.max() > 0:
         p = int(np.argmax(pdel))
-        i, j = sim._pi[p], sim._pj[p]
+        i, j = a["pair_i"][p], a["pair_j"][p]
         if pdel[p] > max_overlap_fraction * min(r[i], r[j]):
             raise BlowUpError(f"overlap {pdel[p]:.3e} m between grains {a['particle'][i]} and {a['particle'][j]} "
                               f"exceeds {max_overlap_fraction} x radius at step {sim.steps} (t = {sim.time:.6f} s)")
@@ -170,6 +170,7 @@ class Discharge:
         self.next_probe = 0.0
         self.clogs = []                   # (time, arch height [m], grains near the orifice)
         self.status = "running"
+        self.next_snapshot = 0.0          # [s] used by the runner's optional snapshots
         self.wall_s = 0.0
         self.steps_run = 0
 

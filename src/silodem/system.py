@@ -323,10 +323,13 @@ class System:
     def internal_arrays(self) -> dict:
         """Views of the state in the engine's internal (cell-sorted) order, for fast
         statistics: 'position', 'velocity', 'angular_velocity' (3, N), 'radius', 'mass' (N,),
-        'particle' (N,) the user index of each column.  Do not modify them."""
+        'particle' (N,) the user index of each column; 'pair_i', 'pair_j', 'pair_overlap' (P,)
+        the Verlet pairs (columns) and their overlaps [m]; 'wall_overlap' (S, N).  Do not
+        modify them."""
         return {"position": self._pos, "velocity": self._vel, "angular_velocity": self._omg,
                 "radius": self._scal[RADIUS], "mass": self._scal[MASS], "particle": self._ids,
-                "pair_overlap": self._pdel, "wall_overlap": self._wdel}
+                "pair_i": self._pi, "pair_j": self._pj, "pair_overlap": self._pdel,
+                "wall_overlap": self._wdel}
 
     # ------------------------------------------------------------------ state read-back
     def _user_order(self, a):

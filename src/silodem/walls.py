@@ -109,32 +109,28 @@ def encode_walls(walls) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @kernel
+def _radial(x, y):
+    """Distance from the z axis and the horizontal unit vector away from it ((1, 0) on it)."""
+    rho = math.sqrt(x * x + y * y)
+    if rho > 0.0:
+        return rho, x / rho, y / rho
+    return rho, 1.0, 0.0
+
+
+@kernel
 def wall_contact(wtype, wp, x, y, z, r):
     """Overlap delta [m] (<= 0: no contact) and unit normal (towards the wall) of a sphere."""
     if wtype == PLANE:
         d = (x - wp[0]) * wp[3] + (y - wp[1]) * wp[4] + (z - wp[2]) * wp[5]
         return r - d, -wp[3], -wp[4], -wp[5]
+    rho, ex, ey = _radial(x, y)
     if wtype == CYLINDER:
-        rho = math.sqrt(x * x + y * y)
-        if rho > 0.0:
-            ex = x / rho
-            ey = y / rho
-        else:
-            ex = 1.0
-            ey = 0.0
         return r - (wp[0] - rho), ex, ey, 0.0
     dz = z - wp[0]
-    rho = math.sqrt(x * x + y * y)
     hole = wp[1]
     if wtype == RIM_FAR_POINT:           # opposite rim point, only while over the hole
         if rho >= hole:
             return -1.0, 0.0, 0.0, -1.0
-        if rho > 0.0:
-            ex = x / rho
-            ey = y / rho
-        else:
-            ex = 1.0
-            ey = 0.0
         gx = -(hole + rho) * ex
         gy = -(hole + rho) * ey
         d = math.sqrt(gx * gx + gy * gy + dz * dz)
@@ -144,13 +140,7 @@ def wall_contact(wtype, wp, x, y, z, r):
         if dz >= 0.0:
             return r - dz, 0.0, 0.0, -1.0
         return r + dz, 0.0, 0.0, 1.0
-    if rho > 0.0:                        # over the hole: nearest point of the rim circle
-        ex = x / rho
-        ey = y / rho
-    else:
-        ex = 1.0
-        ey = 0.0
-    gx = (hole - rho) * ex
+    gx = (hole - rho) * ex               # over the hole: nearest point of the rim circle
     gy = (hole - rho) * ey
     gz = -dz
     d = math.sqrt(gx * gx + gy * gy + gz * gz)

@@ -1,0 +1,187 @@
+"""siloflow.models (Eqs. 3-8 of the paper, checked analytically) and siloflow.fits (parameter
+recovery from noisy synthetic data, error sizes from pull distributions, input validation)."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from siloflow import fits, models
+from siloflow.models import G, PUBLISHED
+
+RHO = 2400.0
+
+
+# ------------------------------------------------------------------------------- models
+@pytest.mark.parametrize("gamma,nu", [(1.0, 4.0), (0.6, 2.0), (1.3, 7.5), (0.25, 1.0)])
+def test_omega_matches_disc_integral_of_profiles(gamma, nu):
+    """Integrating rho phi(r) V(r) 2 pi r dr over the orifice (quad) with a = 1/2 gives Eq. 6
+    with the paper's Omega = sqrt(2 gamma)/((2+nu)/(2 nu) + 1); for another a, the integral
+    needs Omega = sqrt(2 gamma)/(a + 1/nu + 1) (omega_general) and the paper's one is off."""
+    R, phi_c = 0.015, 0.55
+
+    def integral(a):
+        f = lambda r: RHO * models.volume_fraction_profile(r, R, phi_c, nu) * \
+            models.velocity_profile(r, R, gamma, a) * 2 * math.pi * r  # noqa: E731
+        return quad(f, 0.0, R, epsabs=0, epsrel=1e-12, limit=200)[0]
+
+    w6 = models.flow_rate_eq6(R, phi_c, gamma, nu, RHO)
+    assert integral(0.5) == pytest.approx(w6, rel=1e-9)
+    assert models.omega(gamma, nu) == pytest.approx(models.omega_general(gamma, nu, 0.5), rel=1e-14)
+    w_a = RHO * math.pi * math.sqrt(G) * models.omega_general(gamma, nu, 0.7) * phi_c * R**2.5
+    assert integral(0.7) == pytest.approx(w_a, rel=1e-9)
+    assert abs(integral(0.7) / w6 - 1) > 0.05
+
+
+def test_eq8_is_eq6_with_eq7_and_omega_phi_c_inverts_eq6():
+    """Eq. 8 equals rho pi sqrt(g) Omega phi_c(R') R^(5/2) with Eq. 7; omega_phi_c (exponent
+    5/2, not the text's 2/5) inverts Eq. 6; Eq. 4 and Beverloo's W^(2/5) linear in D."""
+    r_e = models.effective_radius(0.5, 1.0e-3, 1.5e-3)
+    assert r_e == pytest.approx(1.25e-3)
+    R = np.linspace(2e-3, 2e-2, 7)
+    w8 = models.flow_rate_eq8(R / r_e, RHO, r_e)
+    w6 = RHO * math.pi * math.sqrt(G) * models.collapse_eq7(R / r_e) * R**2.5
+    np.testing.assert_allclose(w8, w6, rtol=1e-13)
+    np.testing.assert_allclose(models.omega_phi_c(w8, RHO, R), models.collapse_eq7(R / r_e), rtol=1e-13)
+    w6b = models.flow_rate_eq6(R, 0.6, 1.1, 4.0, RHO)
+    np.testing.assert_allclose(models.omega_phi_c(w6b, RHO, R), models.omega(1.1, 4.0) * 0.6, rtol=1e-13)
+    D = 2 * R
+    y = models.beverloo(D, 0.58, 1.5, 1500.0, 2 * r_e) ** 0.4
+    assert np.allclose(np.diff(y, 2), 0, atol=1e-12)
+    assert PUBLISHED == {"phi_inf": 0.638, "alpha": 8.524, "nu": 4, "velocity_exponent": 0.5}
+    with pytest.raises(ValueError, match="chi_f"):
+        models.effective_radius(1.2, 1e-3, 1.5e-3)
+
+
+# --------------------------------------------------------------------------------- fits
+def within(res, truth, n=3.0):
+    """Every fitted parameter within n standard errors of its true value."""
+    for name, value in truth.items():
+        assert abs(res.value(name) - value) < n * res.error(name), (name, res.value(name), res.error(name), value)
+
+
+def test_fit_collapse_recovers_and_pulls_have_unit_width():
+    """Eq. 7 fit on noisy synthetic Omega phi_c(R'): parameters within 3 errors, chi2/dof ~ 1,
+    and over 50 realisations the pulls of phi_inf and alpha have std in 0.7..1.4."""
+    rng = np.random.default_rng(11)
+    x = np.linspace(2.0, 30.0, 12)
+    truth = {"phi_inf": PUBLISHED["phi_inf"], "alpha": PUBLISHED["alpha"]}
+    y0 = models.collapse_eq7(x)
+    sigma = 0.01 * np.ones_like(x)
+    pulls = []
+    for i in range(50):
+        res = fits.fit_collapse(x, y0 + sigma * rng.standard_normal(x.size), sigma)
+        pulls.append([(res.value(k) - v) / res.error(k) for k, v in truth.items()])
+        if i == 0:
+            within(res, truth)
+            assert 0.2 < res.chi2_dof < 2.5
+            assert res.n_points == 12 and res.names == ("phi_inf", "alpha")
+            np.testing.assert_allclose(res.curve(x), models.collapse_eq7(x, *res.values))
+    pulls = np.array(pulls)
+    assert np.all((pulls.std(axis=0) > 0.7) & (pulls.std(axis=0) < 1.4)), pulls.std(axis=0)
+
+
+def test_fit_saturation_per_chi_f_in_metres():
+    """Per-chi_f saturation in R [m]: alpha comes out in metres (alpha' r_e)."""
+    rng = np.random.default_rng(2)
+    r_e = 1.2e-3
+    R = np.linspace(3e-3, 2.5e-2, 9)
+    y = models.saturation(R, 0.62, 9.0 * r_e)
+    sigma = 0.008 * np.ones_like(R)
+    res = fits.fit_saturation(R, y + sigma * rng.standard_normal(R.size), sigma)
+    within(res, {"phi_inf": 0.62, "alpha": 9.0 * r_e})
+    assert res.covariance.shape == (2, 2)
+
+
+def test_fit_beverloo_recovers_C_k_with_mixed_d():
+    """Beverloo with per-point effective diameters (several mixtures) and 2 % noise on W."""
+    rng = np.random.default_rng(5)
+    d = np.repeat([2.0e-3, 2.5e-3, 3.0e-3], 6)
+    D = np.tile(np.linspace(1.5e-2, 4.0e-2, 6), 3)
+    rho_B = 0.6 * RHO
+    W0 = models.beverloo(D, 0.58, 1.6, rho_B, d)
+    sigma = 0.02 * W0
+    res = fits.fit_beverloo(D, W0 + sigma * rng.standard_normal(D.size), rho_B, d, sigma=sigma)
+    within(res, {"C": 0.58, "k": 1.6})
+    assert res.error("C") < 0.05 and res.error("k") < 0.5
+    np.testing.assert_allclose(res.curve(D), models.beverloo(D, *res.values, rho_B, d))
+    one = fits.fit_beverloo(D[:6], W0[:6], rho_B, 2.0e-3)  # exact data, scalar d, no sigma
+    assert one.value("C") == pytest.approx(0.58, rel=1e-6) and one.value("k") == pytest.approx(1.6, rel=1e-5)
+
+
+def test_profile_fits_and_omega_with_propagated_error():
+    """Velocity and volume-fraction profile fits recover (gamma, a) and (phi_c, nu); the
+    propagated Omega error matches the spread of Omega over realisations within 40 %."""
+    rng = np.random.default_rng(9)
+    R = 1.5e-2
+    r = (np.arange(15) + 0.5) * 1e-3
+    V0 = models.velocity_profile(r, R, 1.0, 0.5)
+    phi0 = models.volume_fraction_profile(r, R, 0.58, 4.0)
+    sV, sphi = 0.01 * V0 + 1e-3, 0.01 * np.ones_like(r)
+    oms, errs = [], []
+    for i in range(40):
+        fv = fits.fit_velocity_profile(r, V0 + sV * rng.standard_normal(r.size), sV, R)
+        fp = fits.fit_volume_fraction_profile(r, phi0 + sphi * rng.standard_normal(r.size), sphi, R)
+        om, err = fits.omega_from_fit(fv, fp)
+        oms.append(om)
+        errs.append(err)
+        if i == 0:
+            within(fv, {"gamma": 1.0, "a": 0.5})
+            within(fp, {"phi_c": 0.58, "nu": 4.0})
+            assert abs(om - models.omega(1.0, 4.0)) < 3 * err
+    assert 0.6 < np.std(oms, ddof=1) / np.mean(errs) < 1.4
+    fixed = fits.fit_velocity_profile(r, V0, sV, R, a=0.5)
+    assert fixed.names == ("gamma",) and fixed.value("gamma") == pytest.approx(1.0, rel=1e-8)
+    fixed = fits.fit_volume_fraction_profile(r, phi0, sphi, R, nu=4.0)
+    assert fixed.names == ("phi_c",) and fixed.value("phi_c") == pytest.approx(0.58, rel=1e-8)
+    om, err = fits.omega_from_fit(1.0, 4.0, gamma_err=0.02)
+    assert err == pytest.approx(om / 2 * 0.02)
+
+
+def test_fit_bulk_volume_fraction_slope_through_origin():
+    """phi_B from W = rho phi_B pi R_S^2 v_S: recovered within 3 errors; pulls over 50
+    realisations have std in 0.7..1.4; the FitResult is frozen."""
+    rng = np.random.default_rng(4)
+    R_S, phi_B = 0.045, 0.61
+    v = np.linspace(2e-3, 1e-2, 8)
+    W0 = RHO * phi_B * math.pi * R_S**2 * v
+    sigma = 0.02 * W0
+    pulls = []
+    for _ in range(50):
+        res = fits.fit_bulk_volume_fraction(v, W0 + sigma * rng.standard_normal(v.size), sigma, RHO, R_S)
+        pulls.append((res.value("phi_B") - phi_B) / res.error("phi_B"))
+    assert abs(pulls[0]) < 3
+    assert 0.7 < np.std(pulls) < 1.4
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.n_points = 3
+    assert set(res.as_dict()) == {"phi_B", "phi_B_err", "n_points", "chi2_dof"}
+
+
+def test_fits_reject_bad_input():
+    """Clear ValueErrors for too few points, mismatched lengths, non-positive values, NaN,
+    radii outside [0, R) and missing constants."""
+    x = np.linspace(2.0, 30.0, 6)
+    y = models.collapse_eq7(x)
+    with pytest.raises(ValueError, match="too few points"):
+        fits.fit_collapse(x[:2], y[:2])
+    with pytest.raises(ValueError, match="mismatched lengths"):
+        fits.fit_collapse(x, y[:-1])
+    with pytest.raises(ValueError, match="sigma must be positive"):
+        fits.fit_collapse(x, y, np.zeros_like(x))
+    with pytest.raises(ValueError, match="R_prime must be positive"):
+        fits.fit_collapse(-x, y)
+    with pytest.raises(ValueError, match="non-finite"):
+        fits.fit_collapse(x, np.where(x > 10, np.nan, y))
+    with pytest.raises(ValueError, match="d must be positive"):
+        fits.fit_beverloo(x * 1e-3, y, 1500.0, -1e-3)
+    with pytest.raises(ValueError, match="one value per point"):
+        fits.fit_beverloo(x * 1e-3, y, 1500.0, np.ones(3) * 1e-3)
+    with pytest.raises(ValueError, match=r"\[0, R\)"):
+        fits.fit_velocity_profile([0.0, 1e-3, 2e-3], [1.0, 0.9, 0.5], None, R=1.5e-3)
+    with pytest.raises(ValueError, match="R .* required"):
+        fits.fit_volume_fraction_profile([0.0, 1e-3, 2e-3], [0.6, 0.5, 0.4])
+    with pytest.raises(ValueError, match="rho"):
+        fits.fit_bulk_volume_fraction([1.0, 2.0], [1.0, 2.0])
+    with pytest.raises(ValueError, match="gamma and nu must be positive"):
+        fits.omega_from_fit(-1.0, 4.0)
