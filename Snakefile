@@ -13,9 +13,14 @@ validate(config, "workflow/schemas/config.schema.yaml")
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/engine.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/analysis.smk"
+include: "workflow/rules/figures.smk"
 
 
 rule all:
     input:
         rules.contact_properties.output,
+        rules.fit.output,
+        rules.figures.input,
     default_target: True

@@ -74,7 +74,8 @@ def _progress_text(disc: Discharge, target: int) -> str:
     head = f"t={disc.t:.4f} s  crossings={disc.next_uid}"
     if disc.steady_start is None:
         return head + "  (start-up transient)"
-    rate = disc.steady_crossings / disc.wall_s if disc.wall_s > 0 else 0.0
+    spent = disc.wall_s - disc.wall_at_steady_start
+    rate = disc.steady_crossings / spent if spent > 0 else 0.0
     eta = f"{(target - disc.steady_crossings) / rate:.0f} s" if rate > 0 else "?"
     return head + f"  steady={disc.steady_crossings}/{target}  reinserted={disc.reinserted}  ETA {eta}"
 

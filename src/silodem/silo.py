@@ -5,11 +5,17 @@ Protocol (stated rules, all in the spec):
   in the silo closed by a lid (a plate without a hole) at a loose volume fraction
   (``fill.insert_packing_fraction``), then settle under gravity until the mean kinetic energy per
   grain is below ``fill.ke_threshold`` x m g r (mean grain) and the free-fall time from the top
-  of the insertion volume has passed.
+  of the insertion volume has passed.  While filling, speeds are capped at
+  v_cap = ``fill.max_impact_overlap`` x r_f / sqrt(m_heavy / k_n), so that no impact of the
+  preparation overlaps more than that fraction of the fine radius, even a heavy grain landing
+  on a light one squeezed against the floor (two springs in series: overlap v sqrt(m/(2 k_n))).
+  The cap is applied at least every quarter of the time gravity needs to add v_cap.  Soft,
+  heavy grains such as case B would otherwise pass through each other when poured.
 * Discharge: the lid is replaced by the plate with the orifice at t = 0 of the discharge.  Every
   downward or upward crossing of z = 0 inside the orifice is logged with a uid never reused.
   Grains below z = -reinsert_depth are put back at rest at random free spots between one and
-  four coarse radii above the free surface, keeping their species.
+  two coarse radii above the free surface (higher only if no spot is free), keeping their
+  species.
 * Start-up transient: the steady window opens when the crossed mass reaches
   ``discharge.transient_mass_fraction`` x the silo's contents, or, if
   ``discharge.transient_time`` is set, at that time after the opening (better for tall silos,
@@ -96,10 +102,14 @@ def make_fill(spec: RunSpec, progress=None) -> Fill:
                  walls=[Cylinder(rs), OrificePlate(orifice_radius=0.0)],
                  gravity=(0.0, 0.0, -v["gravity"]), dt_fraction=v["dt_fraction"])
     m_mean, r_mean = float(sim.masses.mean()), float(radii.mean())
+    m_heavy = float(sim.masses.max())
+    v_cap = v["fill"]["max_impact_overlap"] * v["r_fine"] / math.sqrt(m_heavy / v["contact"]["kn"])
+    steps = max(1, min(v["chunk_steps"], int(0.25 * v_cap / (v["gravity"] * sim.dt))))
     ke_limit = v["fill"]["ke_threshold"] * m_mean * v["gravity"] * r_mean
     t_fall = math.sqrt(2 * z_top / v["gravity"])
     while True:
-        sim.step(v["chunk_steps"])
+        sim.step(steps)
+        sim.limit_speed(v_cap)
         ke = sim.kinetic_energy() / sim.n_particles
         check_state(sim, v["checks"]["max_overlap_fraction"])
         if progress:
@@ -162,6 +172,7 @@ class Discharge:
         self.next_uid = 0
         self.crossed_mass = 0.0
         self.steady_start = None          # discharge time [s] when the steady window opened
+        self.wall_at_steady_start = 0.0   # wall time [s] spent before it (for the ETA)
         self.steady_crossings = 0
         self.last_crossing = 0.0
         self.reinserted = 0
@@ -184,8 +195,11 @@ class Discharge:
         clog detection, checks, stop rules)."""
         v, d = self.v, self.v["discharge"]
         start = time.perf_counter()
-        self.sim.step(v["chunk_steps"])
-        self.steps_run += v["chunk_steps"]
+        # end the chunk at the next probe time, so that heavy grains with long time steps
+        # (case B) are still probed every probes.interval
+        steps = min(v["chunk_steps"], max(1, math.ceil((self.next_probe - self.t) / self.sim.dt - 1e-9)))
+        self.sim.step(steps)
+        self.steps_run += steps
         self._log_crossings()
         self._reinsert()
         if self.t >= self.next_probe:
@@ -225,6 +239,7 @@ class Discharge:
                 hit = np.flatnonzero(cum >= self.v["discharge"]["transient_mass_fraction"] * self.total_mass)
             if hit.size:
                 self.steady_start = float(ev["t"][hit[0]])
+                self.wall_at_steady_start = self.wall_s
                 self.steady_crossings = int(np.sum(down[hit[0] + 1:]))
         else:
             self.steady_crossings += int(down.sum())
@@ -249,7 +264,7 @@ class Discharge:
         for k, r in enumerate(radii):
             band = 0.0
             while True:
-                cand = self._candidates(64, rs - r, base + rc + band, base + 4 * rc + band)
+                cand = self._candidates(64, rs - r, base + rc + band, base + 2 * rc + band)
                 hit = first_free_candidate(pos, rad, cand, r)
                 if hit >= 0:
                     break

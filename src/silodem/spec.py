@@ -39,7 +39,8 @@ DEFAULTS = {
     "fill": {
         "insert_packing_fraction": 0.3,   # volume fraction of the random loose insertion
         "ke_threshold": 1.0e-4,           # settled when mean KE per grain < this x m g r (means)
-        "max_time": 3.0,                  # [s] simulated settling time before giving up
+        "max_time": 10.0,                 # [s] simulated settling time before giving up
+        "max_impact_overlap": 0.1,        # speed cap while filling: impact overlap / r_fine
     },
     "discharge": {
         "transient_mass_fraction": 0.1,   # crossed mass (x silo contents) excluded as start-up
@@ -206,6 +207,7 @@ def _validate(v: dict) -> RunSpec:
     _number(v, "fill.insert_packing_fraction", low=0, high=0.45)
     _number(v, "fill.ke_threshold", low=0)
     _number(v, "fill.max_time", low=0)
+    _number(v, "fill.max_impact_overlap", low=0, high=1)
     _number(v, "discharge.transient_mass_fraction", low=0, low_open=False)
     if v["discharge"]["transient_time"] is not None:
         _number(v, "discharge.transient_time", low=0, low_open=False)

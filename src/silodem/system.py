@@ -320,6 +320,13 @@ class System:
         slot[self._ids] = np.arange(self.n_particles)
         self._vel[:, slot[idx]] += dv.T
 
+    def limit_speed(self, vmax: float) -> int:
+        """Scale down every velocity faster than vmax [m/s] to vmax; returns how many."""
+        speed = np.sqrt(np.sum(self._vel**2, axis=0))
+        fast = speed > vmax
+        self._vel[:, fast] *= vmax / speed[fast]
+        return int(fast.sum())
+
     def internal_arrays(self) -> dict:
         """Views of the state in the engine's internal (cell-sorted) order, for fast
         statistics: 'position', 'velocity', 'angular_velocity' (3, N), 'radius', 'mass' (N,),

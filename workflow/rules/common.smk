@@ -1,10 +1,46 @@
-# Shared helpers of the workflow.
+# Shared helpers: the run table (derived once from config), paths, wildcard constraints.
+import itertools
+
 import silodem
+from silodem.campaign import fill_spec, run_spec
 
 # Snakemake does not track imported code: every result that depends on the engine's physics
-# is a function of this constant, which the engine bumps whenever its results change.
+# gets this constant as a parameter, and the engine bumps it whenever its results change.
 RESULTS_VERSION = silodem.RESULTS_VERSION
+CASES = list(config["campaign"])
+
+
+def fmt(x):
+    """Number as it appears in paths (0.16 -> '0.16', 0.0075 -> '0.0075')."""
+    return f"{float(x):g}"
+
+
+RUNS = [
+    dict(case=case, chi=fmt(chi), R=fmt(R), seed=seed)
+    for case in CASES
+    for chi, R, seed in itertools.product(
+        config["campaign"][case]["chi_f"], config["campaign"][case]["orifice_radius"], config["seeds"])
+]
 
 
 wildcard_constraints:
-    case="|".join(config["cases"]),
+    case="|".join(CASES),
+    chi=r"[0-9]+(\.[0-9]+)?",
+    R=r"[0-9]+(\.[0-9]+)?(e-?[0-9]+)?",
+    seed=r"[0-9]+",
+
+
+def runs_of(case):
+    return [r for r in RUNS if r["case"] == case]
+
+
+def spec_of(w):
+    return run_spec(w.case, config["campaign"][w.case], config["run"], float(w.chi), float(w.R), int(w.seed))
+
+
+def fill_spec_of(w):
+    return fill_spec(w.case, config["campaign"][w.case], config["run"], float(w.chi), int(w.seed))
+
+
+RUN_FILE = "results/runs/{case}/chi{chi}_R{R}_s{seed}.nc"
+FILL_FILE = "results/fills/{case}/chi{chi}_s{seed}.fill"

@@ -5,7 +5,7 @@ rule contact_properties:
     output:
         table="results/engine/contact_properties.csv",
     params:
-        cases=config["cases"],
+        cases=CASES,
         impact_speed=config["engine"]["impact_speed"],
         dt_fraction=config["engine"]["dt_fraction"],
         results_version=RESULTS_VERSION,

@@ -2,17 +2,69 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: configuration of the silo-discharge reproduction workflow
 type: object
 additionalProperties: false
+definitions:
+  positive: {type: number, exclusiveMinimum: 0}
+  case:
+    type: object
+    additionalProperties: false
+    properties:
+      silo_radius: {$ref: "#/definitions/positive"}
+      fill_height: {$ref: "#/definitions/positive"}
+      n_particles: {type: integer, minimum: 1}
+      density: {$ref: "#/definitions/positive"}
+      r_fine: {$ref: "#/definitions/positive"}
+      r_coarse: {$ref: "#/definitions/positive"}
+      chi_f:
+        type: array
+        items: {type: number, minimum: 0, maximum: 1}
+        minItems: 1
+        uniqueItems: true
+      orifice_radius:
+        type: array
+        items: {$ref: "#/definitions/positive"}
+        minItems: 1
+        uniqueItems: true
+    required: [silo_radius, chi_f, orifice_radius]
+    oneOf:
+      - required: [fill_height]
+      - required: [n_particles]
 properties:
-  cases:
+  campaign:
+    type: object
+    description: the sweep per case (A, B)
+    additionalProperties: false
+    properties:
+      A: {$ref: "#/definitions/case"}
+      B: {$ref: "#/definitions/case"}
+    minProperties: 1
+  seeds:
     type: array
-    items: {type: string, enum: [A, B]}
+    items: {type: integer, minimum: 0}
     minItems: 1
     uniqueItems: true
+  threads_per_simulation: {type: integer, minimum: 1}
+  run:
+    type: object
+    description: silodem run-spec keys shared by every run (validated by silodem.spec)
+  analysis:
+    type: object
+    additionalProperties: false
+    properties:
+      annulus_width_over_r_fine: {$ref: "#/definitions/positive"}
+      blocks: {type: integer, minimum: 5}
+    required: [annulus_width_over_r_fine, blocks]
   engine:
     type: object
     additionalProperties: false
     properties:
-      impact_speed: {type: number, exclusiveMinimum: 0}
+      impact_speed: {$ref: "#/definitions/positive"}
       dt_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.1}
     required: [impact_speed, dt_fraction]
-required: [cases, engine]
+  resources:
+    type: object
+    additionalProperties: false
+    properties:
+      simulate_runtime_min: {type: integer, minimum: 1}
+      simulate_mem_mb: {type: integer, minimum: 100}
+    required: [simulate_runtime_min, simulate_mem_mb]
+required: [campaign, seeds, threads_per_simulation, run, analysis, engine, resources]

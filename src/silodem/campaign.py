@@ -1,0 +1,21 @@
+"""Run specs of a campaign: the workflow's (case, chi_f, R, seed) -> a silodem run spec."""
+from __future__ import annotations
+
+import copy
+
+
+def run_spec(case: str, case_config: dict, run_config: dict, chi_f: float, orifice_radius: float, seed: int) -> dict:
+    """Spec mapping of one run.  case_config holds silo_radius and n_particles or fill_height
+    (and optional material overrides); run_config holds spec keys shared by every run."""
+    spec = copy.deepcopy(run_config)
+    spec.update(case=case, chi_f=float(chi_f), orifice_radius=float(orifice_radius), seed=int(seed))
+    for key in ("silo_radius", "n_particles", "fill_height", "density", "r_fine", "r_coarse"):
+        if case_config.get(key) is not None:
+            spec[key] = case_config[key]
+    return spec
+
+
+def fill_spec(case: str, case_config: dict, run_config: dict, chi_f: float, seed: int) -> dict:
+    """Spec of the settled fill shared by every R of (case, chi_f, seed): a run spec with the
+    smallest R of the case (the fill does not depend on R)."""
+    return run_spec(case, case_config, run_config, chi_f, min(case_config["orifice_radius"]), seed)

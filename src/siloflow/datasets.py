@@ -1,0 +1,136 @@
+"""From run files to one xarray Dataset per case: W, bulk probes and outlet profiles with
+their errors on dims (chi_f, R, seed[, species, annulus]), with every run's provenance.
+
+Opening a dataset and plotting one variable is the first step::
+
+    ds = xarray.open_dataset("results/datasets/case_A.nc")
+    ds.W.sel(seed=1).plot.line(x="R", hue="chi_f")
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import xarray as xr
+import yaml
+
+from silodem.summary import flow_rate
+
+from .estimators import bulk_probe, fine_fraction_profile, radial_profiles, steady_selection
+
+SPECIES = ("all", "fine", "coarse")
+PROFILE_VARS = {
+    "J": ("kg m-2 s-1", "mass flux through the orifice annulus"),
+    "phi": ("1", "volume fraction at the orifice, sum(V_i/|vz_i|)/(T A)"),
+    "V": ("m s-1", "downward velocity at the orifice, J/(rho phi) (mass-weighted harmonic mean)"),
+    "v_mean_arithmetic": ("m s-1", "plain mean of |vz| of the crossings (flux-weighted, biased high)"),
+}
+SCALARS = {
+    "W": ("kg s-1", "mass flow rate (downward crossings in the steady window)"),
+    "v_S": ("m s-1", "bulk downward velocity in the slab probe"),
+    "phi_B": ("1", "bulk volume fraction in the slab probe"),
+}
+
+
+def _attrs(units, long_name):
+    return {"units": units, "long_name": long_name}
+
+
+def _bulk(run, t0, t1, blocks):
+    """v_S and phi_B with block errors; fewer blocks (>= 5) where the probes are sparse."""
+    pt = run.probe_time.values
+    n = int(np.sum((pt >= t0) & (pt < t1)))
+    nb = min(blocks, n // 2)
+    if nb < 5:
+        return {"v_S": (np.nan, np.nan), "phi_B": (np.nan, np.nan)}
+    bulk = bulk_probe(pt, run.slab_velocity.values, run.slab_volume_fraction.values, t0, t1, nb)
+    return {"v_S": (bulk["v_S"], bulk["v_S_err"]), "phi_B": (bulk["phi_B"], bulk["phi_B_err"])}
+
+
+def summarize_run(path, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Dataset:
+    """One run file -> a Dataset with length-1 dims chi_f, R, seed: W, v_S, phi_B (each with
+    a standard error from ``blocks`` block averages), r_e, R' = R/r_e, particle numbers, and
+    the outlet profiles (annuli of width dr_fraction x r_f, per species) and the fine fraction
+    per annulus of width r_f."""
+    with xr.open_dataset(path) as run:
+        run = run.load()
+    a = run.attrs
+    spec = yaml.safe_load(a["spec_yaml"])
+    derived = json.loads(a["derived"])
+    R, rho, r_f = spec["orifice_radius"], spec["density"], spec["r_fine"]
+    t0, t1 = a["steady_start_s"], a["steady_end_s"]
+    t, direction = run.crossing_time.values, run.direction.values
+    steady = np.isfinite(t0) and t1 > t0 and a["steady_crossings"] >= 4 * blocks
+    data = {}
+    if steady:
+        sel = steady_selection(t, direction, t0, t1)
+        w, w_err, _ = flow_rate(t[sel], run.mass.values[sel], t0, t1, blocks)
+        values = {"W": (w, w_err), **_bulk(run, t0, t1, blocks)}
+    else:
+        values = {k: (np.nan, np.nan) for k in SCALARS}
+    for name, (units, long_name) in SCALARS.items():
+        data[name] = ((), values[name][0], _attrs(units, long_name))
+        data[name + "_err"] = ((), values[name][1], _attrs(units, "standard error of " + name))
+    data["r_e"] = ((), derived["r_e_m"], _attrs("m", "effective radius chi_f r_f + (1 - chi_f) r_c (Eq. 4)"))
+    data["R_prime"] = ((), R / derived["r_e_m"], _attrs("1", "reduced orifice radius R / r_e"))
+    data["rho"] = ((), rho, _attrs("kg m-3", "grain density"))
+    data["silo_radius"] = ((), spec["silo_radius"], _attrs("m", "silo radius R_S"))
+    for key in ("n_particles", "n_fine", "n_coarse"):
+        data[key] = ((), derived[key], _attrs("1", key.replace("_", " ")))
+    data["steady_crossings"] = ((), a["steady_crossings"], _attrs("1", "downward crossings in the steady window"))
+    data["clogged"] = ((), a["clogged"], _attrs("1", "1 if the run ended clogged"))
+
+    dr = dr_fraction * r_f
+    n_ann = int(np.ceil(R / dr - 1e-9))
+    prof = {k: np.full((len(SPECIES), n_ann), np.nan) for k in PROFILE_VARS}
+    errs = {k: np.full((len(SPECIES), n_ann), np.nan) for k in PROFILE_VARS}
+    counts = np.zeros((len(SPECIES), n_ann), dtype=np.int64)
+    centres = (np.arange(n_ann) + 0.5) * dr
+    if steady:
+        for s, name in enumerate(SPECIES):
+            p = radial_profiles(run.x.values, run.y.values, run.vz.values, run.mass.values, run.radius.values,
+                                rho, R, (t0, t1), dr, run.species.values, t=t, direction=direction,
+                                only_species=None if name == "all" else SPECIES.index(name) - 1, blocks=blocks)
+            for k in PROFILE_VARS:
+                prof[k][s], errs[k][s] = p[k], p[k + "_err"]
+            counts[s] = p["n"]
+            centres = p["r_center"]
+    for k, (units, long_name) in PROFILE_VARS.items():
+        data[k] = (("species", "annulus"), prof[k], _attrs(units, long_name))
+        data[k + "_err"] = (("species", "annulus"), errs[k], _attrs(units, "standard error of " + k))
+    data["n_crossings"] = (("species", "annulus"), counts, _attrs("1", "steady downward crossings per annulus"))
+    data["r_center"] = (("annulus",), centres, _attrs("m", "radius of the annulus centre (partial outer annulus: mid radius)"))
+    ff_centres = (np.arange(int(np.ceil(R / r_f - 1e-9))) + 0.5) * r_f
+    ff, ff_err = np.full(ff_centres.size, np.nan), np.full(ff_centres.size, np.nan)
+    if steady:
+        sel = steady_selection(t, direction, t0, t1)
+        f = fine_fraction_profile(run.x.values[sel], run.y.values[sel], run.species.values[sel], R, r_f)
+        ff, ff_err, ff_centres = f["fine_fraction"], f["fine_fraction_err"], f["r_center"]
+    data["fine_fraction"] = (("annulus_f",), ff, _attrs("1", "fine crossings / all crossings per annulus of width r_f"))
+    data["fine_fraction_err"] = (("annulus_f",), ff_err, _attrs("1", "binomial standard error of fine_fraction"))
+    data["r_center_f"] = (("annulus_f",), ff_centres, _attrs("m", "annulus centre for fine_fraction"))
+    data["fine_number_fraction"] = ((), derived["fine_number_fraction"], _attrs("1", "fine number fraction of the bulk"))
+    ds = xr.Dataset(data, coords={"species": list(SPECIES)})
+    ds = ds.expand_dims(chi_f=[spec["chi_f"]], R=[R], seed=[spec["seed"]])
+    ds.coords["chi_f"].attrs.update(_attrs("1", "fine mass fraction"))
+    ds.coords["R"].attrs.update(_attrs("m", "orifice radius"))
+    ds.coords["seed"].attrs.update(_attrs("1", "random seed of the run"))
+    ds.attrs["run"] = json.dumps({"path": str(path), "chi_f": spec["chi_f"], "R": R, "seed": spec["seed"],
+                                  "status": a["status"], "silodem_version": a["silodem_version"],
+                                  "results_version": int(a["results_version"]), "git_revision": a["git_revision"],
+                                  "spec_yaml": a["spec_yaml"]})
+    return ds
+
+
+def case_dataset(paths, case: str, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Dataset:
+    """All runs of one case merged on (chi_f, R, seed); profiles padded with NaN to the
+    largest number of annuli.  attrs['runs'] holds the provenance of every run (JSON)."""
+    parts = [summarize_run(p, dr_fraction, blocks) for p in paths]
+    if not parts:
+        raise ValueError(f"case {case}: no run files given")
+    runs = [json.loads(p.attrs.pop("run")) for p in parts]
+    ds = xr.merge(parts, join="outer", compat="no_conflicts", combine_attrs="drop")
+    ds.attrs.update(title=f"silodem silo discharge, case {case}", case=case, runs=json.dumps(runs),
+                    blocks=blocks, annulus_width_over_r_fine=dr_fraction,
+                    Conventions="CF-1.10")
+    return ds

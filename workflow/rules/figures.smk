@@ -1,0 +1,70 @@
+# One rule per paper figure: results/figures/figN.pdf (and .png beside it).
+
+FIGURES = ["fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8"]
+ANALYSIS = dict(
+    datasets=expand("results/datasets/case_{case}.nc", case=CASES),
+    constants=rules.fit.output.constants,
+    per_run=rules.fit.output.per_run,
+    profile_fits=rules.fit.output.profile_fits,
+)
+
+
+def snapshot_fill(w):
+    """Fig. 1(c): the settled fill of case B (else the last case) at its middle chi_f."""
+    case = "B" if "B" in CASES else CASES[-1]
+    chis = config["campaign"][case]["chi_f"]
+    return FILL_FILE.format(case=case, chi=fmt(chis[len(chis) // 2]), seed=config["seeds"][0])
+
+
+rule fig1b:
+    output:
+        pdf=report("results/figures/fig1b.pdf", caption="../report/fig1b.rst", category="Figures"),
+        png="results/figures/fig1b.png",
+    params:
+        campaign=config["campaign"],
+    log:
+        "results/logs/figures/fig1b.log",
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    script:
+        "../scripts/figure.py"
+
+
+rule fig1c:
+    input:
+        fill=snapshot_fill,
+    output:
+        pdf=report("results/figures/fig1c.pdf", caption="../report/fig1c.rst", category="Figures"),
+        png="results/figures/fig1c.png",
+    log:
+        "results/logs/figures/fig1c.log",
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    script:
+        "../scripts/figure.py"
+
+
+for _name in FIGURES[2:]:
+
+    rule:
+        name:
+            _name
+        input:
+            **ANALYSIS,
+        output:
+            pdf=report(f"results/figures/{_name}.pdf", caption=f"../report/{_name}.rst", category="Figures"),
+            png=f"results/figures/{_name}.png",
+        log:
+            f"results/logs/figures/{_name}.log",
+        resources:
+            runtime=5,
+            mem_mb=2000,
+        script:
+            "../scripts/figure.py"
+
+
+rule figures:
+    input:
+        expand("results/figures/{name}.pdf", name=FIGURES),

@@ -1,0 +1,11 @@
+"""Snakemake adapter: all runs of one case -> the case dataset (netCDF)."""
+import logging
+
+from silodem.checkpoint import write_atomic
+from siloflow.datasets import case_dataset
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+ds = case_dataset(snakemake.input.runs, snakemake.wildcards.case, snakemake.params.annulus_width,
+                  snakemake.params.blocks)
+logging.info("%s", ds)
+write_atomic(snakemake.output.dataset, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), suffix=".nc.tmp")
