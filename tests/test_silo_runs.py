@@ -218,3 +218,20 @@ def test_shared_fill_and_snapshot(tmp_path):
     lines = xyz.read_text().splitlines()
     assert int(lines[0]) == 600 and "Properties=species:S:1:pos:R:3:radius:R:1" in lines[1]
     assert {ln.split()[0] for ln in lines[2:]} == {"fine", "coarse"}
+
+
+def test_run_summary_is_mass_consistent(binary, tmp_path):
+    """siloflow on a real run file: the profile estimators integrate back to W,
+    rho sum(phi V A) = W, and fine + coarse profiles add up to the mixture's mass flux."""
+    from siloflow.datasets import summarize_run
+    path = tmp_path / "binary.nc"
+    binary.to_netcdf(path)
+    s = summarize_run(path, blocks=10).squeeze()
+    r_in = np.concatenate([[0.0], s.r_center.values[:-1] + 0.5 * np.diff(s.r_center.values)])
+    edges = np.arange(s.sizes["annulus"] + 1) * 1e-3
+    area = np.pi * np.diff(np.minimum(edges, float(s.R)) ** 2)
+    tot = s.sel(species="all")
+    assert float(s.rho) * np.nansum(tot.phi.values * tot.V.values * area) == pytest.approx(float(s.W), rel=1e-9)
+    np.testing.assert_allclose(s.J.sel(species="fine") + s.J.sel(species="coarse"), tot.J, rtol=1e-12)
+    assert 0.5 < float(s.phi_B) < 0.66 and float(s.W_err) > 0
+    assert r_in[0] == 0.0

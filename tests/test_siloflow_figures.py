@@ -62,9 +62,17 @@ N_AXES = {"fig1b": 1, "fig1c": 1, "fig2": 4, "fig3": 4, "fig4": 1, "fig5": 4, "f
 
 @pytest.mark.parametrize("name", sorted(N_AXES))
 def test_figure_written(name, data, tmp_path):
+    """Each figure builds without any warning, writes PDF and PNG, has the paper's panels and
+    labelled axes."""
+    import warnings
     path = tmp_path / "sub" / f"{name}.pdf"
-    fig = _call(name, data, path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = _call(name, data, path)
     _check(fig, path, N_AXES[name])
+    for ax in fig.axes:
+        if name not in ("fig1b", "fig1c"):
+            assert ax.get_xlabel() and ax.get_ylabel(), (name, ax.get_title())
     if name == "fig8":
         assert len(fig.axes[0].child_axes) == 1          # the log-log inset
         assert fig.axes[0].child_axes[0].get_xscale() == "log"

@@ -21,7 +21,7 @@ __version__ = "0.1.0"
 
 #: Bumped by every change that alters simulation results; the workflow reruns simulations
 #: whose recorded results version differs (Snakemake does not track imported code).
-RESULTS_VERSION = 3
+RESULTS_VERSION = 5
 
 __all__ = ["System", "ContactParams", "PAPER_CONTACT", "Plane", "Cylinder", "OrificePlate",
            "contact_time", "set_threads", "MAX_DT_FRACTION", "EVENT_FIELDS", "RESULTS_VERSION",

@@ -26,7 +26,7 @@ CROSSING_VARS = {
 PROBE_VARS = {
     "slab_volume_fraction": ("1", "volume fraction in the bulk slab"),
     "slab_velocity": ("m s-1", "volume-weighted mean downward velocity in the bulk slab"),
-    "surface_height": ("m", "free-surface height (98th percentile of grain heights)"),
+    "surface_height": ("m", "fill-equivalent free-surface height V(z > 0) / (phi_fill pi R_S^2)"),
     "overlap_mean": ("m", "mean overlap of the contacts"),
     "overlap_max": ("m", "largest overlap of any contact"),
     "kinetic_energy": ("J", "total kinetic energy"),
@@ -72,6 +72,7 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
         "discharge_time_s": run.t,
         "fill_settle_time_s": run.fill_settle_time,
         "fill_height_m": run.fill_height,
+        "fill_volume_fraction": run.fill_volume_fraction,
         "slab_z_lo_m": run.slab[0], "slab_z_hi_m": run.slab[1],
         "total_mass_kg": run.total_mass,
         "crossed_mass_kg": run.crossed_mass,

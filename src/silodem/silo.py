@@ -26,8 +26,11 @@ Protocol (stated rules, all in the spec):
   ends there unless ``discharge.unclog`` is set, in which case every grain within 2 R of the
   orifice centre gets a random velocity kick of ``discharge.unclog_speed`` (uniform direction)
   and the discharge goes on (at most ``discharge.max_clogs`` times).
-* Free surface: the 98th percentile of the heights of grains above the plate (inside the top
-  layer for any realistic fill).
+* Free surface: the settled fill's height is the 98th percentile of its grain heights; during
+  the discharge the surface is the fill-equivalent height h = V(z > 0) / (phi_fill pi R_S^2),
+  with V the volume of the grains above the plate and phi_fill the settled fill's mean volume
+  fraction.  (A percentile would follow the reinserted grains still falling onto the surface
+  and run away upwards in small silos.)
 * Blow-up: non-finite state or an overlap above ``checks.max_overlap_fraction`` x radius stops
   the run with an error naming the step and the grain; checkpoints are written only after the
   checks pass.
@@ -53,7 +56,8 @@ class BlowUpError(RuntimeError):
 
 
 def surface_height(z) -> float:
-    """Free-surface height [m]: the 98th percentile of the heights above the plate."""
+    """Height [m] of a settled packing's free surface: the 98th percentile of the heights
+    above the plate."""
     above = z[z > 0]
     return float(np.percentile(above, 98)) if above.size else 0.0
 
@@ -161,6 +165,9 @@ class Discharge:
         self.species = fill.species
         self.fill_height = fill.height
         self.fill_settle_time = fill.settle_time
+        a = self.sim.internal_arrays()
+        self.fill_volume_fraction = float(np.sum(4.0 / 3.0 * np.pi * a["radius"] ** 3)
+                                          / (np.pi * v["silo_radius"] ** 2 * fill.height))
         self.rng = np.random.default_rng([v["seed"], 2])
         self.sim.replace_wall(1, OrificePlate(orifice_radius=v["orifice_radius"]))
         self.sim.crossing_plane_z = 0.0
@@ -184,6 +191,13 @@ class Discharge:
         self.next_snapshot = 0.0          # [s] used by the runner's optional snapshots
         self.wall_s = 0.0
         self.steps_run = 0
+
+    def surface(self) -> float:
+        """Fill-equivalent height [m] of the free surface during the discharge (module doc)."""
+        a = self.sim.internal_arrays()
+        above = a["position"][2] > 0
+        volume = float(np.sum(4.0 / 3.0 * np.pi * a["radius"][above] ** 3))
+        return volume / (self.fill_volume_fraction * np.pi * self.v["silo_radius"] ** 2)
 
     @property
     def t(self) -> float:
@@ -259,7 +273,7 @@ class Discharge:
         pos[:, slots] = 1e30                         # the grains being moved do not block
         rad = a["radius"]
         rs, rc = self.v["silo_radius"], self.v["r_coarse"]
-        base = surface_height(z)
+        base = self.surface()
         new = np.empty((ids.size, 3))
         for k, r in enumerate(radii):
             band = 0.0
@@ -286,7 +300,7 @@ class Discharge:
         overl = np.concatenate([a["pair_overlap"][a["pair_overlap"] > 0], a["wall_overlap"][a["wall_overlap"] > 0]])
         self.probes.append(dict(
             t=self.t, slab_volume_fraction=phi, slab_velocity=v_down,
-            surface_height=surface_height(a["position"][2]),
+            surface_height=self.surface(),
             overlap_mean=float(overl.mean()) if overl.size else 0.0,
             overlap_max=float(overl.max()) if overl.size else 0.0,
             kinetic_energy=self.sim.kinetic_energy(), n_contacts=int(overl.size)))

@@ -54,7 +54,7 @@ DEFAULTS = {
         "reinsert_depth": None,           # [m] reinsert below z = -depth (default 5 r_coarse)
     },
     "probes": {
-        "interval": 0.01,                 # [s] simulated time between bulk samples
+        "interval": 0.002,                # [s] simulated time between bulk samples
         "slab": [0.35, 0.65],             # slab [z_lo, z_hi] as fractions of the settled fill height
     },
     "checks": {"max_overlap_fraction": 0.5},  # stop if an overlap exceeds this x radius

@@ -27,7 +27,7 @@ def _profile_fit(ds_run, species="all"):
     p = ds_run.sel(species=species)
     r, R = p.r_center.values, float(ds_run.R)
     ok = (p.n_crossings.values >= MIN_ANNULUS_CROSSINGS) & np.isfinite(p.V.values) & (p.V_err.values > 0) \
-        & (p.phi_err.values > 0) & (r < R)
+        & (p.phi_err.values > 0) & (p.phi_err.values < 0.5 * p.phi.values) & (r < R)
     if ok.sum() < 3:
         return None, None
     with warnings.catch_warnings():
@@ -100,6 +100,9 @@ def fit_all(datasets: dict, g: float = models.G):
     per_run["omega_phi_c"] = models.omega_phi_c(per_run.W, per_run.rho, per_run.R, g)
     per_run["omega_phi_c_err"] = per_run.omega_phi_c * per_run.W_err / per_run.W
     per_run["W_eq8_published"] = models.flow_rate_eq8(per_run.R_prime, per_run.rho, per_run.r_e, g=g)
+    # mass conservation through the bulk slab: W = rho phi_B pi R_S^2 v_S
+    per_run["W_bulk"] = per_run.rho * per_run.phi_B * math.pi * per_run.silo_radius**2 * per_run.v_S
+    per_run["bulk_check"] = per_run.W_bulk / per_run.W - 1
     constants = {}
 
     def put(name, value, error, n_runs, units, description, published=None):
@@ -120,10 +123,12 @@ def fit_all(datasets: dict, g: float = models.G):
         "rms relative deviation of the runs from Eq. 8 with the fitted phi_inf, alpha")
     put("eq8_max_deviation", np.max(np.abs(per_run.eq8_deviation)), math.nan, len(per_run), "1",
         "largest relative deviation of a run from Eq. 8 with the fitted phi_inf, alpha")
-    rho_b = good.rho * good.phi_B
-    bev = fits.fit_beverloo(2 * good.R, good.W, rho_b, 2 * good.r_e, good.W_err)
-    put("beverloo_C", bev.value("C"), bev.error("C"), len(good), "1", "Beverloo Eq. 3 with d = d_e (Fig. 4)")
-    put("beverloo_k", bev.value("k"), bev.error("k"), len(good), "1", "Beverloo Eq. 3 with d = d_e (Fig. 4)")
+    bulk = good[np.isfinite(good.phi_B)]
+    put("bulk_check_rms", np.sqrt(np.mean(bulk.bulk_check**2)), math.nan, len(bulk), "1",
+        "rms of rho phi_B pi R_S^2 v_S / W - 1 over the runs (mass conservation through the bulk slab)")
+    bev = fits.fit_beverloo(2 * bulk.R, bulk.W, bulk.rho * bulk.phi_B, 2 * bulk.r_e, bulk.W_err)
+    put("beverloo_C", bev.value("C"), bev.error("C"), len(bulk), "1", "Beverloo Eq. 3 with d = d_e (Fig. 4)")
+    put("beverloo_k", bev.value("k"), bev.error("k"), len(bulk), "1", "Beverloo Eq. 3 with d = d_e (Fig. 4)")
     for name, col, pub, desc in (("velocity_exponent", "a", models.PUBLISHED["velocity_exponent"],
                                   "exponent a of V(r) = sqrt(2 g gamma R)(1 - (r/R)^2)^a"),
                                  ("nu", "nu", models.PUBLISHED["nu"], "nu of phi(r) = phi_c (1 - (r/R)^2)^(1/nu)"),
@@ -139,9 +144,11 @@ def fit_all(datasets: dict, g: float = models.G):
             tag = f"{case}_chi{chi:g}"
             m, e, n = _weighted_mean(s.phi_B, s.phi_B_err)
             put(f"phi_B_probe_{tag}", m, e, n, "1", f"bulk volume fraction from the slab probe, case {case}, chi_f = {chi:g}")
-            if len(s) >= 2 and np.all(s.v_S > 0):
-                fb = fits.fit_bulk_volume_fraction(s.v_S, s.W, s.W_err, float(s.rho.iloc[0]), float(s.silo_radius.iloc[0]))
-                put(f"phi_B_slope_{tag}", fb.value("phi_B"), fb.error("phi_B"), len(s), "1",
+            sb = s[np.isfinite(s.v_S) & (s.v_S > 0)]
+            if len(sb) >= 2:
+                fb = fits.fit_bulk_volume_fraction(sb.v_S, sb.W, sb.W_err, float(sb.rho.iloc[0]),
+                                                   float(sb.silo_radius.iloc[0]))
+                put(f"phi_B_slope_{tag}", fb.value("phi_B"), fb.error("phi_B"), len(sb), "1",
                     f"bulk volume fraction from the slope of W against v_S (Fig. 3a), case {case}, chi_f = {chi:g}")
             if len(s) >= 3:
                 try:

@@ -110,7 +110,10 @@ def summarize_run(path, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Datase
     data["fine_fraction_err"] = (("annulus_f",), ff_err, _attrs("1", "binomial standard error of fine_fraction"))
     data["r_center_f"] = (("annulus_f",), ff_centres, _attrs("m", "annulus centre for fine_fraction"))
     data["fine_number_fraction"] = ((), derived["fine_number_fraction"], _attrs("1", "fine number fraction of the bulk"))
-    ds = xr.Dataset(data, coords={"species": list(SPECIES)})
+    ds = xr.Dataset(data, coords={"species": list(SPECIES), "annulus": np.arange(n_ann),
+                                  "annulus_f": np.arange(ff_centres.size)})
+    ds.coords["annulus"].attrs.update(_attrs("1", "annulus index from the axis (width dr_fraction x r_f)"))
+    ds.coords["annulus_f"].attrs.update(_attrs("1", "annulus index from the axis (width r_f)"))
     ds = ds.expand_dims(chi_f=[spec["chi_f"]], R=[R], seed=[spec["seed"]])
     ds.coords["chi_f"].attrs.update(_attrs("1", "fine mass fraction"))
     ds.coords["R"].attrs.update(_attrs("m", "orifice radius"))

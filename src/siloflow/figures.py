@@ -702,8 +702,10 @@ def fig5(datasets, profile_fits):
 
 # ---------------------------------------------------------------------------- Fig. 6
 def _phi_c_fixed_nu(r, phi, err, R, nu=4.0):
-    ok = np.isfinite(phi) & (phi > 0) & (r < R)
-    sig = err[ok] if np.all(np.isfinite(err[ok]) & (err[ok] > 0)) else None
+    # annuli with a usable estimate only (the outermost ones, which grain centres barely
+    # reach, hold a handful of crossings and would dominate a weighted fit)
+    ok = np.isfinite(phi) & (phi > 0) & (r < R) & np.isfinite(err) & (err > 0) & (err < 0.5 * phi)
+    sig = err[ok]
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -776,7 +778,7 @@ def fig6(datasets, profile_fits):
                                                  label=rf"$\chi_f$ = {float(chi):g}: $\phi_c$ = {_pm(*pc, digits=3)}")[0])
         if drawn:
             ax.set_xlim(0, 1.03)
-            ax.set_ylim(bottom=0)
+            ax.set_ylim(0, min(1.05, ax.get_ylim()[1]))      # phi <= 1; noisier points are clipped
             if fit_lines:
                 ax.legend(handles=fit_lines, loc="lower left", title=r"$\phi_c[1-(r/R)^2]^{1/4}$")
         else:

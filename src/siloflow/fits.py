@@ -243,7 +243,8 @@ def fit_volume_fraction_profile(r, phi, sigma=None, R=None, nu=None):
     """Fit phi(r) = phi_c (1 - (r/R)^2)^(1/nu) to an outlet volume-fraction profile (Fig. 6b).
 
     r annulus radii [m] in [0, R), phi > 0 with errors sigma, R orifice radius [m].  Returns
-    parameters (phi_c, nu), or (phi_c,) with nu held fixed when ``nu`` is given.
+    parameters (phi_c, nu), or (phi_c,) with nu held fixed when ``nu`` is given.  nu is bounded
+    to [0.25, 40] (beyond 40 the profile is flat within any realistic error).
     """
     if R is None:
         raise ValueError("R (orifice radius, m) is required")
@@ -254,9 +255,9 @@ def fit_volume_fraction_profile(r, phi, sigma=None, R=None, nu=None):
     if nu is None:
         A = np.vstack([np.ones_like(logs), logs]).T * np.sqrt(w)[:, None]
         (logc, b), *_ = np.linalg.lstsq(A, np.log(phi) * np.sqrt(w), rcond=None)
-        nu0 = 1.0 / b if b > 0.02 else 4.0
+        nu0 = min(max(1.0 / b, 0.3), 39.0) if b > 0.02 else 4.0
         return _fit(_phi_model, r, phi, sigma, [math.exp(logc), nu0], ("phi_c", "nu"), {"R": R},
-                    bounds=([0.0, 1e-3], [np.inf, np.inf]))
+                    bounds=([0.0, 0.25], [np.inf, 40.0]))
     logc = np.sum(w * (np.log(phi) - logs / nu)) / np.sum(w)
     return _fit(_phi_model_fixed_nu, r, phi, sigma, [math.exp(logc)], ("phi_c",),
                 {"R": R, "nu": float(nu)}, bounds=([0.0], [np.inf]))
