@@ -23,4 +23,5 @@ rule all:
         rules.contact_properties.output,
         rules.fit.output,
         rules.figures.input,
+        rules.check_constants.output if "checks" in config else [],
     default_target: True

@@ -102,10 +102,12 @@ def summarize_run(path, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Datase
     data["r_center"] = (("annulus",), centres, _attrs("m", "radius of the annulus centre (partial outer annulus: mid radius)"))
     ff_centres = (np.arange(int(np.ceil(R / r_f - 1e-9))) + 0.5) * r_f
     ff, ff_err = np.full(ff_centres.size, np.nan), np.full(ff_centres.size, np.nan)
+    ff_n = np.zeros(ff_centres.size, dtype=np.int64)
     if steady:
         sel = steady_selection(t, direction, t0, t1)
         f = fine_fraction_profile(run.x.values[sel], run.y.values[sel], run.species.values[sel], R, r_f)
-        ff, ff_err, ff_centres = f["fine_fraction"], f["fine_fraction_err"], f["r_center"]
+        ff, ff_err, ff_centres, ff_n = f["fine_fraction"], f["fine_fraction_err"], f["r_center"], f["n"]
+    data["n_crossings_f"] = (("annulus_f",), ff_n, _attrs("1", "steady downward crossings per annulus of width r_f"))
     data["fine_fraction"] = (("annulus_f",), ff, _attrs("1", "fine crossings / all crossings per annulus of width r_f"))
     data["fine_fraction_err"] = (("annulus_f",), ff_err, _attrs("1", "binomial standard error of fine_fraction"))
     data["r_center_f"] = (("annulus_f",), ff_centres, _attrs("m", "annulus centre for fine_fraction"))

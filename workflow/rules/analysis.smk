@@ -8,6 +8,7 @@ rule aggregate:
         dataset="results/datasets/case_{case}.nc",
     params:
         annulus_width=config["analysis"]["annulus_width_over_r_fine"],
+        analysis_version=ANALYSIS_VERSION,
         blocks=config["analysis"]["blocks"],
     log:
         "results/logs/aggregate/case_{case}.log",
@@ -31,6 +32,7 @@ rule fit:
         profile_fits=expand("results/constants/profile_fits_{case}.nc", case=CASES),
     params:
         cases=CASES,
+        analysis_version=ANALYSIS_VERSION,
     log:
         "results/logs/fit.log",
     threads: 1
@@ -49,3 +51,23 @@ rule datasets:
 rule constants:
     input:
         rules.fit.output,
+
+
+rule check_constants:
+    input:
+        constants=rules.fit.output.constants,
+        per_run=rules.fit.output.per_run,
+        datasets=expand("results/datasets/case_{case}.nc", case=CASES),
+    output:
+        report="results/constants/check.txt",
+    params:
+        bands=config.get("checks", {}).get("bands", {}),
+        claims=config.get("checks", {}).get("claims", {}),
+        analysis_version=ANALYSIS_VERSION,
+    log:
+        "results/logs/check_constants.log",
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    script:
+        "../scripts/check_constants.py"

@@ -2,11 +2,13 @@
 import itertools
 
 import silodem
+import siloflow
 from silodem.campaign import fill_spec, run_spec
 
 # Snakemake does not track imported code: every result that depends on the engine's physics
 # gets this constant as a parameter, and the engine bumps it whenever its results change.
 RESULTS_VERSION = silodem.RESULTS_VERSION
+ANALYSIS_VERSION = siloflow.ANALYSIS_VERSION
 CASES = list(config["campaign"])
 
 

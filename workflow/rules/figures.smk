@@ -22,6 +22,7 @@ rule fig1b:
         png="results/figures/fig1b.png",
     params:
         campaign=config["campaign"],
+        analysis_version=ANALYSIS_VERSION,
     log:
         "results/logs/figures/fig1b.log",
     resources:
@@ -34,6 +35,8 @@ rule fig1b:
 rule fig1c:
     input:
         fill=snapshot_fill,
+    params:
+        analysis_version=ANALYSIS_VERSION,
     output:
         pdf=report("results/figures/fig1c.pdf", caption="../report/fig1c.rst", category="Figures"),
         png="results/figures/fig1c.png",
@@ -53,6 +56,8 @@ for _name in FIGURES[2:]:
             _name
         input:
             **ANALYSIS,
+        params:
+            analysis_version=ANALYSIS_VERSION,
         output:
             pdf=report(f"results/figures/{_name}.pdf", caption=f"../report/{_name}.rst", category="Figures"),
             png=f"results/figures/{_name}.png",

@@ -60,6 +60,25 @@ properties:
       impact_speed: {$ref: "#/definitions/positive"}
       dt_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.1}
     required: [impact_speed, dt_fraction]
+  checks:
+    type: object
+    description: CI bands for the fitted constants and the paper's qualitative claims
+    additionalProperties: false
+    properties:
+      bands:
+        type: object
+        additionalProperties:
+          type: array
+          items: {type: number}
+          minItems: 2
+          maxItems: 2
+      claims:
+        type: object
+        additionalProperties: false
+        properties:
+          w_increases_with_chi_f: {type: boolean}
+          max_velocity_spread: {type: number, minimum: 0}
+          fine_fraction_max_pull: {type: number, minimum: 0}
   resources:
     type: object
     additionalProperties: false

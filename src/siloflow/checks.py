@@ -1,0 +1,55 @@
+"""Check fitted constants against stated bands and the paper's qualitative claims (CI)."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+
+def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, bands: dict, claims: dict) -> list:
+    """Lines 'PASS ...' / 'FAIL ...', one per check.
+
+    bands: {constant name: [low, high]}; a missing or non-finite constant fails.
+    claims: w_increases_with_chi_f (bool): at every R of every case, W does not decrease from
+    one chi_f to the next by more than 2 combined standard errors; max_velocity_spread: the
+    largest velocity_spread_{case}; fine_fraction_max_pull: the largest |f - n_f| / sigma of
+    the fine fraction of any annulus with >= 20 crossings against the bulk number fraction.
+    """
+    out = []
+    for name, (low, high) in bands.items():
+        c = constants.get(name)
+        value = float(c["value"]) if c is not None and c["value"] is not None else float("nan")
+        ok = np.isfinite(value) and low <= value <= high
+        err = f" +- {c['error']:.3g}" if c is not None and c.get("error") == c.get("error") and c.get("error") is not None else ""
+        out.append(f"{'PASS' if ok else 'FAIL'} {name} = {value:.4g}{err}, band [{low}, {high}]"
+                   + ("" if c is not None else " (constant missing)"))
+    if claims.get("w_increases_with_chi_f"):
+        worst = None
+        for (case, R), g in per_run.groupby(["case", "R"]):
+            g = g.groupby("chi_f").agg(W=("W", "mean"), W_err=("W_err", "mean")).sort_index()
+            drop = g.W.diff().values[1:] / np.hypot(g.W_err.values[1:], g.W_err.values[:-1])
+            if drop.size and (worst is None or drop.min() < worst[0]):
+                worst = (float(drop.min()), case, R)
+        ok = worst is None or worst[0] > -2
+        out.append(f"{'PASS' if ok else 'FAIL'} W increases with chi_f: smallest step "
+                   f"{worst[0] if worst else float('nan'):.2f} sigma (case {worst[1] if worst else '-'}, "
+                   f"R = {worst[2] if worst else float('nan'):g} m), must be > -2")
+    if "max_velocity_spread" in claims:
+        spreads = {k: v["value"] for k, v in constants.items() if k.startswith("velocity_spread_")}
+        worst = max(spreads.values()) if spreads else float("nan")
+        ok = np.isfinite(worst) and worst <= claims["max_velocity_spread"]
+        out.append(f"{'PASS' if ok else 'FAIL'} scaled velocity profiles collapse: spreads {spreads}, "
+                   f"must be <= {claims['max_velocity_spread']}")
+    if "fine_fraction_max_pull" in claims:
+        pulls = []
+        for ds in datasets.values():
+            nf, f, n = ds.fine_number_fraction, ds.fine_fraction, ds.n_crossings_f
+            with np.errstate(invalid="ignore", divide="ignore"):
+                pull = np.abs(f - nf) / np.sqrt(nf * (1 - nf) / n)
+            pull = pull.where((nf > 0) & (nf < 1) & (n >= 20))
+            if np.isfinite(pull).any():
+                pulls.append(float(pull.max()))
+        worst = max(pulls) if pulls else float("nan")
+        ok = (not pulls) or worst <= claims["fine_fraction_max_pull"]
+        out.append(f"{'PASS' if ok else 'FAIL'} fine fraction uniform across the orifice: largest pull "
+                   f"{worst:.2f} sigma, must be <= {claims['fine_fraction_max_pull']}")
+    return out
