@@ -42,9 +42,8 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
     log = run.crossing_log()
     data = {}
     for name, (units, long_name) in CROSSING_VARS.items():
-        key = "t" if name == "t" else name
         data["crossing_time" if name == "t" else name] = (
-            "crossing", log[key], {"units": units, "long_name": long_name})
+            "crossing", log[name], {"units": units, "long_name": long_name})
     data["species"][2].update(flag_values=np.array([0, 1], dtype=np.int8), flag_meanings="fine coarse")
     probes = {k: np.array([p[k] for p in run.probes]) for k in ["t", *PROBE_VARS]}
     for name, (units, long_name) in PROBE_VARS.items():

@@ -9,6 +9,16 @@ from silodem.checkpoint import write_atomic
 from silodem.provenance import provenance
 
 
+def read_datasets(paths) -> dict:
+    """{case: Dataset} of case dataset files (loaded into memory, files closed)."""
+    import xarray as xr
+    out = {}
+    for path in paths:
+        with xr.open_dataset(path) as ds:
+            out[ds.attrs["case"]] = ds.load()
+    return out
+
+
 def write_netcdf(ds, path) -> None:
     write_atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), suffix=".nc.tmp")
 

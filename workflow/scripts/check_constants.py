@@ -3,13 +3,13 @@ fails (and names each failing constant, its value and band) if any check fails."
 import json
 
 import pandas as pd
-import xarray as xr
 
 from siloflow.checks import check_constants
+from siloflow.io import read_datasets
 
 with open(snakemake.input.constants) as f:
     constants = json.load(f)["constants"]
-datasets = {xr.open_dataset(p).attrs["case"]: xr.open_dataset(p).load() for p in snakemake.input.datasets}
+datasets = read_datasets(snakemake.input.datasets)
 lines = check_constants(constants, pd.read_csv(snakemake.input.per_run), datasets,
                         snakemake.params.bands, snakemake.params.claims)
 text = "\n".join(lines) + "\n"

@@ -7,6 +7,7 @@ import xarray as xr
 from silodem.checkpoint import load_state
 from silodem.presets import CASES
 from siloflow import figures
+from siloflow.io import read_datasets
 
 name = snakemake.rule
 out = snakemake.output.pdf
@@ -18,7 +19,7 @@ elif name == "fig1c":
     figures.fig1c(out, fill.system.positions, fill.system.radii, fill.species,
                   float(fill.system.walls[0].radius))
 else:
-    datasets = {xr.open_dataset(p).attrs["case"]: xr.open_dataset(p).load() for p in snakemake.input.datasets}
+    datasets = read_datasets(snakemake.input.datasets)
     with open(snakemake.input.constants) as f:
         constants = json.load(f)["constants"]
     per_run = pd.read_csv(snakemake.input.per_run)

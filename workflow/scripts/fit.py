@@ -1,13 +1,11 @@
 """Snakemake adapter: case datasets -> fitted constants (JSON, CSV), per-run table, profile fits."""
 import logging
 
-import xarray as xr
-
 from siloflow.constants import fit_all
-from siloflow.io import write_constants, write_netcdf
+from siloflow.io import read_datasets, write_constants, write_netcdf
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-datasets = {case: xr.open_dataset(path).load() for case, path in zip(snakemake.params.cases, snakemake.input.datasets)}
+datasets = read_datasets(snakemake.input.datasets)
 constants, per_run, profile_fits = fit_all(datasets)
 for name, c in constants.items():
     logging.info("%s = %s +- %s (published %s)", name, c["value"], c["error"], c["published"])
