@@ -16,8 +16,10 @@ N_EVENT_FIELDS = 7   # t, x, y, vx, vy, vz, direction (+1 upward, -1 downward)
 
 
 @parallel_kernel
-def kick_drift(pos, vel, omg, frc, trq, scal, zprev, dt):
-    """Half kick with the current forces, then a full drift; zprev keeps z before the drift."""
+def kick_drift(pos, vel, omg, frc, trq, scal, zprev, xref, disp2, flag, dt, zc, refeed_below):
+    """Half kick with the current forces, then a full drift.  zprev keeps z before the drift;
+    disp2 receives the squared displacement since the last neighbour build [m^2]; flag is 1
+    for particles that crossed z = zc or fell below refeed_below (handled by ``scan``)."""
     h = 0.5 * dt
     for i in prange(pos.shape[1]):
         im = h * scal[INV_MASS, i]
@@ -25,9 +27,17 @@ def kick_drift(pos, vel, omg, frc, trq, scal, zprev, dt):
         for c in range(3):
             vel[c, i] += im * frc[c, i]
             omg[c, i] += ii * trq[c, i]
-        zprev[i] = pos[2, i]
+        z0 = pos[2, i]
+        zprev[i] = z0
         for c in range(3):
             pos[c, i] += dt * vel[c, i]
+        z = pos[2, i]
+        dx = pos[0, i] - xref[0, i]
+        dy = pos[1, i] - xref[1, i]
+        dz = z - xref[2, i]
+        disp2[i] = dx * dx + dy * dy + dz * dz
+        crossed = (z0 > zc and z <= zc) or (z0 <= zc and z > zc)
+        flag[i] = 1 if (crossed or z < refeed_below) else 0
 
 
 @kernel
@@ -47,12 +57,19 @@ def _clear_history(i, start, rstart, rpair, hist, whist):
 
 
 @kernel
-def scan(t, dt, pos, vel, ids, xref, zprev, zc, refeed_below, refeed_shift,
+def scan(t, dt, pos, vel, ids, zprev, disp2, flag, zc, refeed_below, refeed_shift,
          start, rstart, rpair, hist, whist, ev_f, ev_i, nev):
-    """Record crossings of z = zc, re-feed particles below refeed_below, and return
-    (max squared displacement since the last build [m^2], ev_f, ev_i, nev)."""
+    """Serial pass over the particles flagged by kick_drift, in index order: record crossings
+    of z = zc (interpolated within the step) and re-feed particles below refeed_below.
+    Returns (max squared displacement since the last build [m^2], ev_f, ev_i, nev); a
+    re-fed particle forces a rebuild (infinite displacement)."""
     maxd2 = 0.0
     for i in range(pos.shape[1]):
+        if disp2[i] > maxd2:
+            maxd2 = disp2[i]
+    for i in range(pos.shape[1]):
+        if flag[i] == 0:
+            continue
         z = pos[2, i]
         z0 = zprev[i]
         if (z0 > zc and z <= zc) or (z0 <= zc and z > zc):
@@ -77,12 +94,7 @@ def scan(t, dt, pos, vel, ids, xref, zprev, zc, refeed_below, refeed_shift,
         if z < refeed_below:
             pos[2, i] = z + refeed_shift
             _clear_history(i, start, rstart, rpair, hist, whist)
-        dx = pos[0, i] - xref[0, i]
-        dy = pos[1, i] - xref[1, i]
-        dz = pos[2, i] - xref[2, i]
-        d2 = dx * dx + dy * dy + dz * dz
-        if d2 > maxd2:
-            maxd2 = d2
+            maxd2 = np.inf
     return maxd2, ev_f, ev_i, nev
 
 
@@ -100,9 +112,12 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
     lost = 0
     half_skin2 = (0.5 * skin) ** 2
     done = 0
+    n = pos.shape[1]
+    disp2 = np.empty(n)
+    flag = np.empty(n, dtype=np.uint8)
     for s in range(nsteps):
-        kick_drift(pos, vel, omg, frc, trq, scal, zprev, dt)
-        maxd2, ev_f, ev_i, nev = scan(t0 + s * dt, dt, pos, vel, ids, xref, zprev, zc,
+        kick_drift(pos, vel, omg, frc, trq, scal, zprev, xref, disp2, flag, dt, zc, refeed_below)
+        maxd2, ev_f, ev_i, nev = scan(t0 + s * dt, dt, pos, vel, ids, zprev, disp2, flag, zc,
                                       refeed_below, refeed_shift, start, rstart, rpair,
                                       hist, whist, ev_f, ev_i, nev)
         if maxd2 > half_skin2:
