@@ -46,3 +46,10 @@ def fill_spec_of(w):
 
 RUN_FILE = "results/runs/{case}/chi{chi}_R{R}_s{seed}.nc"
 FILL_FILE = "results/fills/{case}/chi{chi}_s{seed}.fill"
+
+
+def snapshot_fill(w):
+    """Fig. 1(c): the settled fill of case B (else the last case) at its middle chi_f."""
+    case = "B" if "B" in CASES else CASES[-1]
+    chis = config["campaign"][case]["chi_f"]
+    return FILL_FILE.format(case=case, chi=fmt(chis[len(chis) // 2]), seed=config["seeds"][0])

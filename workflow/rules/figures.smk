@@ -9,13 +9,6 @@ ANALYSIS = dict(
 )
 
 
-def snapshot_fill(w):
-    """Fig. 1(c): the settled fill of case B (else the last case) at its middle chi_f."""
-    case = "B" if "B" in CASES else CASES[-1]
-    chis = config["campaign"][case]["chi_f"]
-    return FILL_FILE.format(case=case, chi=fmt(chis[len(chis) // 2]), seed=config["seeds"][0])
-
-
 rule fig1b:
     output:
         pdf=report("results/figures/fig1b.pdf", caption="../report/fig1b.rst", category="Figures"),
