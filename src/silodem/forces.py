@@ -7,7 +7,7 @@ from numba import prange
 
 from ._jit import parallel_kernel
 from .contact import contact_force
-from .walls import wall_contact
+from .walls import wall_contact, wall_out_of_reach
 
 # rows of the per-particle scalar array ``scal``
 RADIUS, MASS, INV_MASS, INV_INERTIA = 0, 1, 2, 3
@@ -104,7 +104,11 @@ def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt,
             ty += a * pt[1, p]
             tz += a * pt[2, p]
         for w in range(nwall):
-            delta, nx, ny, nz = wall_contact(wtype[w], wpar[w], pos[0, i], pos[1, i], pos[2, i], r)
+            if wall_out_of_reach(wtype[w], wpar[w], pos[0, i], pos[1, i], pos[2, i], r):
+                delta = 0.0
+                nx = ny = nz = 0.0
+            else:
+                delta, nx, ny, nz = wall_contact(wtype[w], wpar[w], pos[0, i], pos[1, i], pos[2, i], r)
             if delta <= 0.0:
                 wdel[w, i] = 0.0
                 whist[w, 0, i] = 0.0
