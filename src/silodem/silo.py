@@ -309,14 +309,16 @@ class Discharge:
         a = self.sim.internal_arrays()
         x, y, z = a["position"]
         R = self.v["orifice_radius"]
-        near = (np.hypot(x, y) < R + self.v["r_coarse"]) & (z > 0) & (z < 3 * 2 * self.v["r_coarse"])
-        arch = float(z[near & (np.hypot(x, y) < R)].max()) if np.any(near & (np.hypot(x, y) < R)) else math.nan
+        rho = np.hypot(x, y)
+        near = (rho < R + self.v["r_coarse"]) & (z > 0) & (z < 3 * 2 * self.v["r_coarse"])
+        over = near & (rho < R)
+        arch = float(z[over].max()) if np.any(over) else math.nan
         self.clogs.append((self.t, arch, int(near.sum())))
         d = self.v["discharge"]
         if not d["unclog"] or len(self.clogs) > d["max_clogs"]:
             self.status = "clogged"
             return
-        kick = np.hypot(np.hypot(x, y), z) < 2 * R
+        kick = np.hypot(rho, z) < 2 * R
         ids = a["particle"][kick]
         u = self.rng.normal(size=(ids.size, 3))
         u *= d["unclog_speed"] / np.linalg.norm(u, axis=1)[:, None]

@@ -583,7 +583,7 @@ def fig4(per_run, constants):
         if C is not None and k is not None and C[0] > 0:
             xx = np.linspace(min(k[0], lo) if k[0] > 0 else 0.0, hi * 1.05, 100)
             extra.append(ax.plot(xx, C[0] ** 0.4 * np.clip(xx - k[0], 0, None), color="k", lw=1.6,
-                                 label=f"Beverloo, Eq. 3:\n" + r"$C^{2/5}(D/d_e - k)$" + f"\nC = {_pm(*C)}\nk = {_pm(*k)}")[0])
+                                 label="Beverloo, Eq. 3:\n" + r"$C^{2/5}(D/d_e - k)$" + f"\nC = {_pm(*C)}\nk = {_pm(*k)}")[0])
         else:
             extra.append(Line2D([], [], color="k", ls=":", label="Beverloo fit: constants missing"))
         ax.set_xlim(left=0)
@@ -690,13 +690,23 @@ def fig5(datasets, profile_fits):
             ax.set_ylim(bottom=0)
         else:
             _no_data(ax)
-        rtxt = ", ".join(f"{R * MM:.3g}" for R in sorted(Rs))
-        ax.set_title(f"(b) case {case}" + (f", R = {rtxt} mm" if Rs else ""))
-        ax.set_xlabel(r"$r/R$")
-        ax.set_ylabel(r"$V/\sqrt{2gR}$")
+        _label_scaled_panel(ax, case, Rs, r"$V/\sqrt{2gR}$")
+    return _finish(fig, chis, f"Fig. 5: outlet velocity profiles, {SIM}")
+
+
+def _label_scaled_panel(ax, case, Rs, ylabel):
+    """Title (case, orifice radii) and axis labels of a panel against r/R."""
+    rtxt = ", ".join(f"{R * MM:.3g}" for R in sorted(Rs))
+    ax.set_title(f"(b) case {case}" + (f", R = {rtxt} mm" if Rs else ""))
+    ax.set_xlabel(r"$r/R$")
+    ax.set_ylabel(ylabel)
+
+
+def _finish(fig, chis, title):
+    """Shared chi_f legend on the right and the figure title."""
     if chis:
         fig.legend(handles=_chi_handles(chis), loc="outside right center")
-    fig.suptitle(f"Fig. 5: outlet velocity profiles, {SIM}")
+    fig.suptitle(title)
     return fig
 
 
@@ -783,14 +793,8 @@ def fig6(datasets, profile_fits):
                 ax.legend(handles=fit_lines, loc="lower left", title=r"$\phi_c[1-(r/R)^2]^{1/4}$")
         else:
             _no_data(ax)
-        rtxt = ", ".join(f"{R * MM:.3g}" for R in sorted(Rs))
-        ax.set_title(f"(b) case {case}" + (f", R = {rtxt} mm" if Rs else ""))
-        ax.set_xlabel(r"$r/R$")
-        ax.set_ylabel(r"volume fraction $\phi$")
-    if chis:
-        fig.legend(handles=_chi_handles(chis), loc="outside right center")
-    fig.suptitle(f"Fig. 6: fine fraction and volume fraction at the outlet, {SIM}")
-    return fig
+        _label_scaled_panel(ax, case, Rs, r"volume fraction $\phi$")
+    return _finish(fig, chis, f"Fig. 6: fine fraction and volume fraction at the outlet, {SIM}")
 
 
 # ---------------------------------------------------------------------------- Fig. 7
