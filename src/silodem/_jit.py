@@ -45,6 +45,12 @@ def kernel(fn):
     return njit(**_OPTIONS)(fn)
 
 
+def inline_kernel(fn):
+    """Compile ``fn`` as a serial kernel that numba inlines into its callers (needed for
+    LLVM to vectorise a loop that calls it)."""
+    return njit(inline="always", **_OPTIONS)(fn)
+
+
 def parallel_kernel(fn):
     """Compile ``fn`` as a numba kernel whose ``prange`` loops run on numba's thread pool."""
     return njit(parallel=True, **_OPTIONS)(fn)

@@ -10,10 +10,10 @@ normal force, or no friction) carries no tangential force and its spring is rese
 """
 import math
 
-from ._jit import kernel
+from ._jit import inline_kernel
 
 
-@kernel
+@inline_kernel
 def contact_force(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, mu, dt_spring):
     """Force of one contact on its first body.
 
@@ -24,10 +24,11 @@ def contact_force(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, 
     Returns (fn, ftx, fty, ftz, sx, sy, sz): the normal force magnitude [N] (the force is
     -fn*n), the tangential force vector [N] and the updated spring displacement [m].
     """
+    # Written without branches (every quantity computed, then selected) so that LLVM can
+    # vectorise the pair loop; the selected values are the same as with branches.
     vn = vcx * nx + vcy * ny + vcz * nz          # rate of overlap growth
     fn = kn * delta + gn * vn
-    if fn < 0.0:
-        fn = 0.0
+    fn = fn if fn > 0.0 else 0.0
     vtx = vcx - vn * nx
     vty = vcy - vn * ny
     vtz = vcz - vn * nz
@@ -38,9 +39,7 @@ def contact_force(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, 
     py = sy - sn * ny
     pz = sz - sn * nz
     p2 = px * px + py * py + pz * pz
-    scale = 0.0
-    if p2 > 0.0:
-        scale = math.sqrt(s2 / p2)
+    scale = math.sqrt(s2 / p2) if p2 > 0.0 else 0.0
     sx = px * scale + vtx * dt_spring
     sy = py * scale + vty * dt_spring
     sz = pz * scale + vtz * dt_spring
@@ -49,23 +48,15 @@ def contact_force(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, 
     ftz = -kt * sz
     fe2 = ftx * ftx + fty * fty + ftz * ftz
     fmax = mu * fn
-    if fmax == 0.0:                             # no normal force or no friction: no tangential force
-        sx = 0.0
-        sy = 0.0
-        sz = 0.0
-        ftx = 0.0
-        fty = 0.0
-        ftz = 0.0
-    elif fe2 > fmax * fmax:                     # sliding: spring reset to the Coulomb limit
-        ratio = fmax / math.sqrt(fe2)
-        sx *= ratio
-        sy *= ratio
-        sz *= ratio
-        ftx *= ratio
-        fty *= ratio
-        ftz *= ratio
-    else:
-        ftx -= gt * vtx
-        fty -= gt * vty
-        ftz -= gt * vtz
+    sliding = fe2 > fmax * fmax                 # spring reset to the Coulomb limit, no dashpot
+    ratio = fmax / math.sqrt(fe2) if sliding else 1.0
+    # no normal force or no friction: no tangential force, spring reset
+    ratio = ratio if fmax != 0.0 else 0.0
+    damping = gt if (fmax != 0.0 and not sliding) else 0.0
+    sx *= ratio
+    sy *= ratio
+    sz *= ratio
+    ftx = ftx * ratio - damping * vtx
+    fty = fty * ratio - damping * vty
+    ftz = ftz * ratio - damping * vtz
     return fn, ftx, fty, ftz, sx, sy, sz

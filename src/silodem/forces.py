@@ -23,6 +23,8 @@ def pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
     hist (3, P): tangential springs [m], updated in place.
     """
     kn, kt, gn, gt, mu = par[0], par[1], par[2], par[3], par[4]
+    # Branch-free: every pair is evaluated and pairs apart get zeros by selection, so that
+    # LLVM vectorises this loop (gathers of the particle data, four pairs per instruction).
     for p in prange(pi.shape[0]):
         i = pi[p]
         j = pj[p]
@@ -31,13 +33,7 @@ def pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
         dz = pos[2, j] - pos[2, i]
         d2 = dx * dx + dy * dy + dz * dz
         rs = rad[i] + rad[j]
-        if d2 >= rs * rs:
-            pdel[p] = 0.0
-            for c in range(3):
-                hist[c, p] = 0.0
-                pf[c, p] = 0.0
-                pt[c, p] = 0.0
-            continue
+        touch = d2 < rs * rs
         dist = math.sqrt(d2)
         nx = dx / dist
         ny = dy / dist
@@ -54,16 +50,16 @@ def pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
         fn, ftx, fty, ftz, sx, sy, sz = contact_force(
             nx, ny, nz, delta, vcx, vcy, vcz, hist[0, p], hist[1, p], hist[2, p],
             kn, kt, gn, gt, mu, dt_spring)
-        hist[0, p] = sx
-        hist[1, p] = sy
-        hist[2, p] = sz
-        pf[0, p] = ftx - fn * nx
-        pf[1, p] = fty - fn * ny
-        pf[2, p] = ftz - fn * nz
-        pt[0, p] = ny * ftz - nz * fty
-        pt[1, p] = nz * ftx - nx * ftz
-        pt[2, p] = nx * fty - ny * ftx
-        pdel[p] = delta
+        hist[0, p] = sx if touch else 0.0
+        hist[1, p] = sy if touch else 0.0
+        hist[2, p] = sz if touch else 0.0
+        pf[0, p] = ftx - fn * nx if touch else 0.0
+        pf[1, p] = fty - fn * ny if touch else 0.0
+        pf[2, p] = ftz - fn * nz if touch else 0.0
+        pt[0, p] = ny * ftz - nz * fty if touch else 0.0
+        pt[1, p] = nz * ftx - nx * ftz if touch else 0.0
+        pt[2, p] = nx * fty - ny * ftx if touch else 0.0
+        pdel[p] = delta if touch else 0.0
 
 
 @parallel_kernel
