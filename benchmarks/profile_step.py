@@ -44,9 +44,10 @@ def profile(sim, steps):
             s._ev_f, s._ev_i, s._nev)
         t2 = clock()
         if maxd2 > half_skin2:
-            (s._start, s._pi, s._pj, s._rstart, s._rpair, s._hist, lost) = rebuild(
-                s._cell_size, s.skin, s._pos, s._vel, s._omg, s._frc, s._trq, s._scal, s._ids,
-                s._whist, s._xref, s._start, s._pj, s._hist)
+            (s._start, s._pi, s._pj, s._rstart, s._rpair, s._hist, s._wstart, s._wslot,
+             lost) = rebuild(s._cell_size, s.skin, s._pos, s._vel, s._omg, s._frc, s._trq,
+                             s._scal, s._ids, s._wtype, s._wpar, s._whist, s._wdel, s._xref,
+                             s._start, s._pj, s._hist)
             npair = s._pi.size
             s._pf = np.empty((3, npair))
             s._pt = np.empty((3, npair))
@@ -57,7 +58,8 @@ def profile(sim, steps):
                     s._pt, s._pdel, par, s.dt)
         t4 = clock()
         particle_forces(s._pos, s._vel, s._omg, s._frc, s._trq, s._scal, s._start, s._rstart,
-                        s._rpair, s._pf, s._pt, s._pdel, s._wtype, s._wpar, s._whist, s._wdel,
+                        s._rpair, s._pf, s._pt, s._pdel, s._wstart, s._wslot, s._wtype,
+                        s._wpar, s._whist, s._wdel,
                         par, s.gravity, s.dt, 0.5 * s.dt)
         t5 = clock()
         for name, a, b in (("kick_drift", t0, t1), ("scan", t1, t2), ("rebuild", t2, t3),

@@ -304,3 +304,45 @@ def test_contacts_and_verlet_after_settling_motion():
     check_verlet_format(sim.verlet_pairs(), len(r))
     assert set(touching) <= verlet
     assert verlet <= set(brute_pairs(p, r, 2.0 * sim.skin))
+
+
+def brute_wall_contacts(sim):
+    """Every (particle, wall, overlap) with a positive overlap, from every wall slot."""
+    from silodem.walls import encode_walls, wall_contact
+    wtype, wpar, owner = encode_walls(sim.walls)
+    p, r = sim.positions, sim.radii
+    found = {}
+    for k in range(sim.n_particles):
+        for t, par, w in zip(wtype, wpar, owner):
+            delta = wall_contact(t, par, p[k, 0], p[k, 1], p[k, 2], r[k])[0]
+            if delta > 0:
+                found.setdefault((k, int(w)), []).append(delta)
+    return found
+
+
+def test_wall_lists_find_every_wall_contact():
+    """Grains poured through an open orifice (cylinder, faces, rim): at every 10th of 300
+    steps, wall_contacts() is exactly the brute-force set of positive overlaps over every
+    wall slot, although only the slots within reach at the last rebuild are evaluated."""
+    rng = np.random.default_rng(6100)
+    rad = draw_radii(rng, 800, "bi")
+    radius = 15e-3
+    pos = random_packing(rng, rad, "cylinder", 0.3, radius=radius)
+    vel = rng.normal(0.0, 0.3, size=pos.shape)
+    sim = silodem.System(positions=pos, radii=rad, densities=RHO, velocities=vel,
+                         walls=[silodem.Cylinder(radius), silodem.OrificePlate(6e-3, z=pos[:, 2].min() + 4e-3)])
+    seen = set()
+    for _ in range(30):
+        sim.step(10)
+        want = brute_wall_contacts(sim)
+        got = sim.wall_contacts()
+        pairs = list(zip(got["particle"].tolist(), got["wall"].tolist()))
+        got_map = {}
+        for key, d in zip(pairs, got["overlap"].tolist()):
+            got_map.setdefault(key, []).append(d)
+        assert set(got_map) == set(want)
+        for key, d in want.items():
+            np.testing.assert_allclose(sorted(got_map[key]), sorted(d), rtol=1e-12)
+        seen |= {w for _, w in want}
+    assert sim.rebuilds > 2
+    assert seen == {0, 1}, "the test should produce contacts with both walls"

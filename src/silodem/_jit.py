@@ -7,50 +7,82 @@
 * no ``fastmath``: without reassociation or FMA contraction the vectorised and the scalar paths
   of a loop round identically, so results do not depend on how ``prange`` splits a loop over
   threads (bitwise thread-count independence).
+
+Numba keys a cached kernel on its own source file only, so a kernel that calls (or inlines) a
+changed function from another module would load stale machine code.  The cache therefore lives
+in a folder named after a digest of all kernel sources: code that differs in any kernel module
+never shares a cache, even between processes running at the same time (a Snakemake run going
+on while the code is edited or upgraded).  Folders of other digests are removed once unused
+for an hour.
 """
 import hashlib
+import os
 import pathlib
+import shutil
+import time
 
+import numba
 from numba import njit
 
 _KERNEL_MODULES = ("_jit.py", "contact.py", "walls.py", "forces.py", "neighbours.py", "integrator.py")
+_STALE_AFTER_S = 3600.0
 
 
-def _drop_stale_cache() -> None:
-    """Numba keys a cached kernel on its own file only, so a kernel that calls a changed
-    function from another module would load stale machine code.  Keep a digest of all kernel
-    sources next to the cache and delete the package's cache files when it changes."""
+def _writable_dir(path: pathlib.Path) -> bool:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / f".write-test-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+        return True
+    except OSError:
+        return False
+
+
+def _cache_dir() -> str:
+    """The kernel cache folder for this exact set of kernel sources (created if needed)."""
     here = pathlib.Path(__file__).resolve().parent
     digest = hashlib.sha256(b"".join((here / m).read_bytes() for m in _KERNEL_MODULES)).hexdigest()
-    cache = here / "__pycache__"
-    stamp = cache / "silodem-kernels.sha256"
-    try:
-        if stamp.is_file() and stamp.read_text() == digest:
-            return
-        cache.mkdir(exist_ok=True)
-        for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
-            f.unlink()
-        stamp.write_text(digest)
-    except OSError:        # read-only install: numba then caches in its user directory
-        pass
+    name = f"silodem-kernels-{digest[:16]}"
+    for parent in (here / "__pycache__", pathlib.Path.home() / ".cache" / "silodem"):
+        if _writable_dir(parent / name):        # (this also marks the folder as in use)
+            now = time.time()
+            for old in parent.glob("silodem-kernels-*"):
+                try:
+                    if old.name != name and now - old.stat().st_mtime > _STALE_AFTER_S:
+                        shutil.rmtree(old, ignore_errors=True)
+                except OSError:
+                    pass
+            return str(parent / name)
+    return ""          # nowhere writable: numba's default locations
 
 
-_drop_stale_cache()
-
+_CACHE_DIR = _cache_dir()
 _OPTIONS = dict(cache=True, error_model="numpy", nogil=True)
+
+
+def _compile(fn, **options):
+    """njit ``fn`` with its cache in this source digest's folder (numba reads CACHE_DIR when a
+    cached function is decorated; the global setting is restored afterwards)."""
+    saved = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = _CACHE_DIR
+    try:
+        return njit(**_OPTIONS, **options)(fn)
+    finally:
+        numba.config.CACHE_DIR = saved
 
 
 def kernel(fn):
     """Compile ``fn`` as a serial numba kernel with the engine's settings."""
-    return njit(**_OPTIONS)(fn)
+    return _compile(fn)
 
 
 def inline_kernel(fn):
     """Compile ``fn`` as a serial kernel that numba inlines into its callers (needed for
     LLVM to vectorise a loop that calls it)."""
-    return njit(inline="always", **_OPTIONS)(fn)
+    return _compile(fn, inline="always")
 
 
 def parallel_kernel(fn):
     """Compile ``fn`` as a numba kernel whose ``prange`` loops run on numba's thread pool."""
-    return njit(parallel=True, **_OPTIONS)(fn)
+    return _compile(fn, parallel=True)

@@ -7,7 +7,7 @@ from numba import prange
 
 from ._jit import parallel_kernel
 from .contact import contact_force
-from .walls import wall_contact, wall_out_of_reach
+from .walls import wall_contact
 
 # rows of the per-particle scalar array ``scal``
 RADIUS, MASS, INV_MASS, INV_INERTIA = 0, 1, 2, 3
@@ -64,15 +64,15 @@ def pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
 
 @parallel_kernel
 def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
-                    wtype, wpar, whist, wdel, par, gravity, dt_spring, half_kick):
+                    wstart, wslot, wtype, wpar, whist, wdel, par, gravity, dt_spring, half_kick):
     """Total force and torque on every particle, then (if half_kick > 0) v += half_kick*F/m.
 
-    Gravity m*g, every wall contact (same law, lever arm r - delta), the particle's own pairs
-    (start) and the pairs where it is second (rstart/rpair), summed in that fixed order.
-    wdel (W, N) receives the wall overlaps [m]; whist (W, 3, N) the wall springs.
+    Gravity m*g, the particle's own pairs (start) and the pairs where it is second
+    (rstart/rpair), then the contacts with the wall slots in its wall list (wstart/wslot; same
+    law, lever arm r - delta), summed in that fixed order.  wdel (W, N) receives the overlaps
+    [m] of the listed slots; whist (W, 3, N) the wall springs.
     """
     kn, kt, gn, gt, mu = par[0], par[1], par[2], par[3], par[4]
-    nwall = wtype.shape[0]
     for i in prange(pos.shape[1]):
         r = scal[RADIUS, i]
         m = scal[MASS, i]
@@ -99,12 +99,9 @@ def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt,
             tx += a * pt[0, p]
             ty += a * pt[1, p]
             tz += a * pt[2, p]
-        for w in range(nwall):
-            if wall_out_of_reach(wtype[w], wpar[w], pos[0, i], pos[1, i], pos[2, i], r):
-                delta = 0.0
-                nx = ny = nz = 0.0
-            else:
-                delta, nx, ny, nz = wall_contact(wtype[w], wpar[w], pos[0, i], pos[1, i], pos[2, i], r)
+        for q in range(wstart[i], wstart[i + 1]):
+            w = wslot[q]
+            delta, nx, ny, nz = wall_contact(wtype[w], wpar[w], pos[0, i], pos[1, i], pos[2, i], r)
             if delta <= 0.0:
                 wdel[w, i] = 0.0
                 whist[w, 0, i] = 0.0

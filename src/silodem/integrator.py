@@ -101,12 +101,12 @@ def scan(t, dt, pos, vel, ids, zprev, disp2, flag, zc, refeed_below, refeed_shif
 @kernel
 def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
             start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
-            wtype, wpar, whist, wdel, par, gravity, skin, cell_size,
+            wstart, wslot, wtype, wpar, whist, wdel, par, gravity, skin, cell_size,
             zc, refeed_below, refeed_shift, ev_f, ev_i, nev):
     """Advance ``nsteps`` steps of ``dt`` [s] from time ``t0`` [s], all in compiled code.
 
     Returns (steps_done, nrebuild, lost, start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
-    ev_f, ev_i, nev).  It stops early only if a rebuild lost a contact history (lost > 0).
+    wstart, wslot, ev_f, ev_i, nev).  It stops early only if a rebuild lost a contact history (lost > 0).
     """
     nrebuild = 0
     lost = 0
@@ -121,8 +121,9 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
                                       refeed_below, refeed_shift, start, rstart, rpair,
                                       hist, whist, ev_f, ev_i, nev)
         if maxd2 > half_skin2:
-            start, pi, pj, rstart, rpair, hist, lost = rebuild(
-                cell_size, skin, pos, vel, omg, frc, trq, scal, ids, whist, xref, start, pj, hist)
+            start, pi, pj, rstart, rpair, hist, wstart, wslot, lost = rebuild(
+                cell_size, skin, pos, vel, omg, frc, trq, scal, ids, wtype, wpar, whist, wdel,
+                xref, start, pj, hist)
             npair = pi.shape[0]
             pf = np.empty((3, npair))
             pt = np.empty((3, npair))
@@ -130,9 +131,9 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
             nrebuild += 1
         pair_forces(pi, pj, pos, vel, omg, scal[RADIUS], hist, pf, pt, pdel, par, dt)
         particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
-                        wtype, wpar, whist, wdel, par, gravity, dt, 0.5 * dt)
+                        wstart, wslot, wtype, wpar, whist, wdel, par, gravity, dt, 0.5 * dt)
         done += 1
         if lost > 0:
             break
     return (done, nrebuild, lost, start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
-            ev_f, ev_i, nev)
+            wstart, wslot, ev_f, ev_i, nev)

@@ -1,4 +1,5 @@
-"""Neighbour search: particles sorted by cell, a half Verlet list of flat pair arrays.
+"""Neighbour search: particles sorted by cell, a half Verlet list of flat pair arrays, and the
+wall slots each particle can reach.
 
 A rebuild (``rebuild``) sorts the particles by the linear index of their cell (counting sort,
 so the order is deterministic and spatially local), builds the pairs (i < j) whose gap is below
@@ -11,6 +12,7 @@ import numpy as np
 from numba import prange
 
 from ._jit import kernel, parallel_kernel
+from .walls import ORIFICE_PLATE, RIM_FAR_POINT, wall_contact
 
 
 @kernel
@@ -202,13 +204,61 @@ def permute_columns(a, order):
             a[d, k] = tmp[d, order[k]]
 
 
-@kernel
-def rebuild(order_cell_size, skin, pos, vel, omg, frc, trq, scal, ids, whist, xref,
-            old_start, old_pj, old_hist):
-    """Sort the particles by cell, reorder every per-particle array in place, build the list.
+@parallel_kernel
+def wall_neighbours(pos, rad, skin, wtype, wpar, whist, wdel):
+    """Wall slots each particle can touch before the next rebuild (CSR, slots increasing).
 
-    scal: (K, N) per-particle scalars; whist: (W, 3, N) wall springs; xref receives the
-    positions at this build.  Returns (start, pi, pj, rstart, rpair, hist, lost).
+    A slot is listed when the sphere's overlap with it exceeds -skin/2 (with a margin of 1e-6
+    of that).  The opposite rim point is judged by the orifice plate's own gap (a distance to
+    the plate, which the rim point belongs to).  Overlaps (wdel) are zeroed, and so are the
+    springs (whist) of slots not listed.  Returns (wstart, wslot, lost): lost counts unlisted
+    slots whose spring was non-zero.
+    """
+    n = pos.shape[1]
+    nslot = wtype.shape[0]
+    reach = 0.5 * skin * (1.0 + 1e-6)
+    near = np.zeros((nslot, n), dtype=np.uint8)
+    counts = np.zeros(n, dtype=np.int64)
+    for i in prange(n):
+        c = 0
+        for w in range(nslot):
+            t = wtype[w]
+            if t == RIM_FAR_POINT:
+                t = ORIFICE_PLATE
+            delta = wall_contact(t, wpar[w], pos[0, i], pos[1, i], pos[2, i], rad[i])[0]
+            if delta > -reach:
+                near[w, i] = 1
+                c += 1
+        counts[i] = c
+    wstart = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        wstart[i + 1] = wstart[i] + counts[i]
+    wslot = np.empty(wstart[n], dtype=np.int64)
+    lost_of = np.zeros(n, dtype=np.int64)
+    for i in prange(n):
+        q = wstart[i]
+        for w in range(nslot):
+            wdel[w, i] = 0.0
+            if near[w, i]:
+                wslot[q] = w
+                q += 1
+            else:
+                if whist[w, 0, i] != 0.0 or whist[w, 1, i] != 0.0 or whist[w, 2, i] != 0.0:
+                    lost_of[i] += 1
+                whist[w, 0, i] = 0.0
+                whist[w, 1, i] = 0.0
+                whist[w, 2, i] = 0.0
+    return wstart, wslot, lost_of.sum()
+
+
+@kernel
+def rebuild(order_cell_size, skin, pos, vel, omg, frc, trq, scal, ids, wtype, wpar, whist, wdel,
+            xref, old_start, old_pj, old_hist):
+    """Sort the particles by cell, reorder every per-particle array in place, build the lists.
+
+    scal: (K, N) per-particle scalars; whist: (W, 3, N) wall springs; wdel (W, N) wall
+    overlaps (zeroed); xref receives the positions at this build.
+    Returns (start, pi, pj, rstart, rpair, hist, wstart, wslot, lost).
     """
     order, cell_start, cell_of, nx, ny, nz = sort_by_cell(pos, order_cell_size)
     for a in (pos, vel, omg, frc, trq, scal):
@@ -222,4 +272,5 @@ def rebuild(order_cell_size, skin, pos, vel, omg, frc, trq, scal, ids, whist, xr
     start, pi, pj = build_pairs(pos, scal[0], skin, cell_start, cell_of, nx, ny, nz)
     rstart, rpair = reverse_index(pos.shape[1], pj)
     hist, lost = transfer_history(order, start, pj, old_start, old_pj, old_hist)
-    return start, pi, pj, rstart, rpair, hist, lost
+    wstart, wslot, wall_lost = wall_neighbours(pos, scal[0], skin, wtype, wpar, whist, wdel)
+    return start, pi, pj, rstart, rpair, hist, wstart, wslot, lost + wall_lost

@@ -233,6 +233,7 @@ class System:
         self._wtype, self._wpar, self._wowner = wtype, wpar, owner
         self._whist = whist
         self._wdel = np.zeros((wtype.size, n))
+        self._rebuild()          # the wall lists
         self._evaluate_forces()
 
     # ------------------------------------------------------------------ kernels
@@ -243,14 +244,15 @@ class System:
         else:
             old = (self._start, self._pj, self._hist)
         out = rebuild(self._cell_size, self.skin, self._pos, self._vel, self._omg, self._frc,
-                      self._trq, self._scal, self._ids, self._whist, self._xref, *old)
-        self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist, lost = out
+                      self._trq, self._scal, self._ids, self._wtype, self._wpar, self._whist,
+                      self._wdel, self._xref, *old)
+        (self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
+         self._wstart, self._wslot, lost) = out
         self._check_lost(lost)
         npair = self._pi.size
         self._pf = np.zeros((3, npair))
         self._pt = np.zeros((3, npair))
         self._pdel = np.zeros(npair)
-        self._wdel = np.zeros((self._wtype.size, n))
 
     @staticmethod
     def _check_lost(lost):
@@ -265,7 +267,7 @@ class System:
                     self._hist, self._pf, self._pt, self._pdel, self.contact.as_array(), 0.0)
         particle_forces(self._pos, self._vel, self._omg, self._frc, self._trq, self._scal,
                         self._start, self._rstart, self._rpair, self._pf, self._pt, self._pdel,
-                        self._wtype, self._wpar, self._whist, self._wdel, self.contact.as_array(),
+                        self._wstart, self._wslot, self._wtype, self._wpar, self._whist, self._wdel, self.contact.as_array(),
                         self.gravity, 0.0, 0.0)
 
     def step(self, n: int = 1) -> None:
@@ -277,12 +279,13 @@ class System:
         out = advance(int(n), self.time, self.dt, self._pos, self._vel, self._omg, self._frc,
                       self._trq, self._scal, self._ids, self._xref, self._zprev,
                       self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
-                      self._pf, self._pt, self._pdel, self._wtype, self._wpar, self._whist,
-                      self._wdel, self.contact.as_array(), self.gravity, self.skin,
+                      self._pf, self._pt, self._pdel, self._wstart, self._wslot, self._wtype,
+                      self._wpar, self._whist, self._wdel, self.contact.as_array(), self.gravity, self.skin,
                       self._cell_size, self.crossing_plane_z, self.refeed_below,
                       self.refeed_shift, self._ev_f, self._ev_i, self._nev)
         (done, nreb, lost, self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
-         self._pf, self._pt, self._pdel, self._ev_f, self._ev_i, self._nev) = out
+         self._pf, self._pt, self._pdel, self._wstart, self._wslot, self._ev_f, self._ev_i,
+         self._nev) = out
         self.steps += done
         self.time += done * self.dt
         self.rebuilds += nreb

@@ -118,18 +118,6 @@ def _radial(x, y):
 
 
 @kernel
-def wall_out_of_reach(wtype, wp, x, y, z, r):
-    """True when the sphere certainly does not touch the wall (a cheap test without square
-    roots, with a relative margin of 1e-12 so that it never disagrees with wall_contact)."""
-    if wtype == CYLINDER:
-        gap = wp[0] - r
-        return gap > 0.0 and x * x + y * y < gap * gap * (1.0 - 1e-12)
-    if wtype == ORIFICE_PLATE or wtype == RIM_FAR_POINT:
-        return abs(z - wp[0]) > r * (1.0 + 1e-12)
-    return False
-
-
-@kernel
 def wall_contact(wtype, wp, x, y, z, r):
     """Overlap delta [m] (<= 0: no contact) and unit normal (towards the wall) of a sphere."""
     if wtype == PLANE:
