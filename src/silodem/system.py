@@ -341,6 +341,11 @@ class System:
                 "pair_i": self._pi, "pair_j": self._pj, "pair_overlap": self._pdel,
                 "wall_overlap": self._wdel}
 
+    def memory_bytes(self) -> int:
+        """Bytes held by the engine's arrays: particle state, neighbour and wall lists, contact
+        histories, pair results and the crossing buffer."""
+        return sum(a.nbytes for a in vars(self).values() if isinstance(a, np.ndarray))
+
     # ------------------------------------------------------------------ state read-back
     def _user_order(self, a):
         out = np.empty((self.n_particles,) + a.shape[:-1][::-1], dtype=a.dtype) if a.ndim > 1 else np.empty_like(a)
