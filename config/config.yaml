@@ -1,19 +1,23 @@
-# Default campaign (README: what it covers, what it costs, what it reduces against the paper).
+# Default campaign: `snakemake --cores 2` (README: what it covers, what it costs on a 2-core
+# machine, what it reduces against the paper).  Both cases, the paper's five chi_f each, orifice
+# radii spanning R' = R / r_e from 4.3 to 20 (Figs. 4, 7, 8).
 campaign:
   A:                          # glass, r_f = 1.0 mm, r_c = 1.5 mm
-    silo_radius: 0.018        # m
-    fill_height: 0.03         # m (sets the number of grains per chi_f)
-    chi_f: [0.0, 0.5, 1.0]
-    orifice_radius: [0.0065, 0.0075, 0.0085]
+    silo_radius: 0.027        # m (paper: larger; >= 2.1 R here)
+    fill_height: 0.035        # m (3,000-11,000 grains; paper: >= 4 silo diameters)
+    chi_f: [0.0, 0.25, 0.5, 0.75, 1.0]
+    orifice_radius: [0.0065, 0.0085, 0.0105, 0.0125]
   B:                          # 10 g/cm^3, r_f = 5 mm, r_c = 12.5 mm
-    silo_radius: 0.15
-    fill_height: 0.08
-    chi_f: [0.0, 0.16]
-    orifice_radius: [0.0625, 0.075, 0.0875]
+    silo_radius: 0.25
+    fill_height: 0.2          # m (2,900 grains for chi_f = 0 to 45,000 for chi_f = 1)
+    chi_f: [0.0, 0.02, 0.06, 0.16, 1.0]
+    orifice_radius: [0.05, 0.075, 0.1]
+    run:                      # heavier, larger grains: longer start-up and time limit
+      discharge: {transient_time: 0.15, max_time: 3.0}
 seeds: [1]
 threads_per_simulation: 1
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
-  discharge: {transient_time: 0.05, steady_crossings: 300, max_time: 3.0, clog_time: 0.3}
+  discharge: {transient_time: 0.05, steady_crossings: 1000, max_time: 0.6, clog_time: 0.3}
   checkpoint: {interval_wall_s: 60}
 analysis:
   annulus_width_over_r_fine: 1.0

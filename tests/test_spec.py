@@ -81,3 +81,18 @@ def test_spec_file_is_read_with_the_safe_loader(tmp_path):
     q = tmp_path / "ok.yaml"
     q.write_text("case: B\nchi_f: 0.06\nn_particles: 3000\n")
     assert load_spec(q)["density"] == 10000.0
+
+
+def test_campaign_case_run_keys_merge_over_shared_ones():
+    """A case's own ``run`` keys override the shared ones key by key (nested), and the fill
+    spec of that case uses them too; the shared mapping is left untouched."""
+    from silodem.campaign import fill_spec, run_spec
+    shared = {"discharge": {"transient_time": 0.05, "steady_crossings": 1000, "max_time": 0.6}}
+    case = {"silo_radius": 0.25, "fill_height": 0.2, "orifice_radius": [0.05, 0.1],
+            "run": {"discharge": {"transient_time": 0.15, "max_time": 3.0}}}
+    spec = run_spec("B", case, shared, 0.16, 0.075, 2)
+    assert spec["discharge"] == {"transient_time": 0.15, "steady_crossings": 1000, "max_time": 3.0}
+    assert spec["orifice_radius"] == 0.075 and spec["seed"] == 2 and "run" not in spec
+    assert shared["discharge"]["max_time"] == 0.6
+    assert fill_spec("B", case, shared, 0.16, 2)["discharge"]["max_time"] == 3.0
+    load_spec(spec)          # a valid silodem run spec

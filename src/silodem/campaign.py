@@ -4,10 +4,22 @@ from __future__ import annotations
 import copy
 
 
+def _merged(base: dict, over: dict) -> dict:
+    """``base`` with ``over`` merged in, nested mappings key by key (copies)."""
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merged(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
 def run_spec(case: str, case_config: dict, run_config: dict, chi_f: float, orifice_radius: float, seed: int) -> dict:
     """Spec mapping of one run.  case_config holds silo_radius and n_particles or fill_height
-    (and optional material overrides); run_config holds spec keys shared by every run."""
-    spec = copy.deepcopy(run_config)
+    (and optional material overrides, and ``run``: spec keys for this case only, merged over
+    run_config); run_config holds spec keys shared by every run."""
+    spec = _merged(run_config, case_config.get("run") or {})
     spec.update(case=case, chi_f=float(chi_f), orifice_radius=float(orifice_radius), seed=int(seed))
     for key in ("silo_radius", "n_particles", "fill_height", "density", "r_fine", "r_coarse"):
         if case_config.get(key) is not None:

@@ -24,6 +24,9 @@ definitions:
         items: {$ref: "#/definitions/positive"}
         minItems: 1
         uniqueItems: true
+      run:
+        type: object
+        description: run-spec keys for this case only, merged over the shared run keys
     required: [silo_radius, chi_f, orifice_radius]
     oneOf:
       - required: [fill_height]
