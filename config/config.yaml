@@ -9,7 +9,8 @@ campaign:
     orifice_radius: [0.0065, 0.0085, 0.0105, 0.0125]
   B:                          # 10 g/cm^3, r_f = 5 mm, r_c = 12.5 mm
     silo_radius: 0.25
-    fill_height: 0.2          # m (2,900 grains for chi_f = 0 to 45,000 for chi_f = 1)
+    fill_height: 0.1          # m (1,400 grains for chi_f = 0 to 22,500 for chi_f = 1; taller
+                              # fills of these soft heavy grains overlap > r_f/2 at the floor)
     chi_f: [0.0, 0.02, 0.06, 0.16, 1.0]
     orifice_radius: [0.05, 0.075, 0.1]
     run:                      # heavier, larger grains: longer start-up and time limit
