@@ -13,8 +13,12 @@ campaign:
                               # fills of these soft heavy grains overlap > r_f/2 at the floor)
     chi_f: [0.0, 0.02, 0.06, 0.16, 1.0]
     orifice_radius: [0.05, 0.075, 0.1]
-    run:                      # heavier, larger grains: longer start-up and time limit
-      discharge: {transient_time: 0.15, max_time: 3.0}
+    run:
+      discharge: {transient_time: 0.15, max_time: 3.0}   # heavier, larger grains: slower
+      # The paper's k_n = 2000 N/m is soft for these grains (k_n d / (m g) ~ 60 for coarse):
+      # a fine grain pressed by coarse ones against the floor or near the orifice overlaps by
+      # up to 0.55-0.65 r_f (measured here), so the blow-up guard is raised for case B only.
+      checks: {max_overlap_fraction: 0.8}
 seeds: [1]
 threads_per_simulation: 1
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)

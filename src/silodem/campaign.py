@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import copy
+import itertools
 
 
 def _merged(base: dict, over: dict) -> dict:
@@ -31,3 +32,17 @@ def fill_spec(case: str, case_config: dict, run_config: dict, chi_f: float, seed
     """Spec of the settled fill shared by every R of (case, chi_f, seed): a run spec with the
     smallest R of the case (the fill does not depend on R)."""
     return run_spec(case, case_config, run_config, chi_f, min(case_config["orifice_radius"]), seed)
+
+
+def fmt(x) -> str:
+    """Number as it appears in run paths (0.16 -> '0.16', 0.0075 -> '0.0075')."""
+    return f"{float(x):g}"
+
+
+def run_table(config: dict) -> list[dict]:
+    """Every run of a workflow config: dicts of case, chi, R (path strings) and seed (int)."""
+    return [
+        dict(case=case, chi=fmt(chi), R=fmt(R), seed=seed)
+        for case, sweep in config["campaign"].items()
+        for chi, R, seed in itertools.product(sweep["chi_f"], sweep["orifice_radius"], config["seeds"])
+    ]

@@ -1,9 +1,7 @@
 # Shared helpers: the run table (derived once from config), paths, wildcard constraints.
-import itertools
-
 import silodem
 import siloflow
-from silodem.campaign import fill_spec, run_spec
+from silodem.campaign import fill_spec, fmt, run_spec, run_table
 
 # Snakemake does not track imported code: every result that depends on the engine's physics
 # gets this constant as a parameter, and the engine bumps it whenever its results change.
@@ -12,17 +10,7 @@ ANALYSIS_VERSION = siloflow.ANALYSIS_VERSION
 CASES = list(config["campaign"])
 
 
-def fmt(x):
-    """Number as it appears in paths (0.16 -> '0.16', 0.0075 -> '0.0075')."""
-    return f"{float(x):g}"
-
-
-RUNS = [
-    dict(case=case, chi=fmt(chi), R=fmt(R), seed=seed)
-    for case in CASES
-    for chi, R, seed in itertools.product(
-        config["campaign"][case]["chi_f"], config["campaign"][case]["orifice_radius"], config["seeds"])
-]
+RUNS = run_table(config)
 
 
 wildcard_constraints:

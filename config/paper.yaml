@@ -1,0 +1,42 @@
+# The paper's scale (Madrid, Asencio & Maza 2017, Sec. II B): for a cluster.
+#   snakemake --workflow-profile workflow/profiles/slurm --configfile config/paper.yaml
+# Estimated cost: README "Paper-scale campaign" (benchmarks/campaign_cost.py, calibrated on the
+# default campaign's runs).
+campaign:
+  A:                          # glass, r_f = 1.0 mm, r_c = 1.5 mm
+    silo_radius: 0.032        # m: 1.2e5 fine grains fill 4 silo diameters
+    fill_height: 0.256        # m = 4 silo diameters (35,000 grains at chi_f = 0, 118,000 at 1)
+    chi_f: [0.0, 0.25, 0.5, 0.75, 1.0]
+    # the experiments' range is R = 6.5-19.5 mm; this silo (R_S = 2.1 x the paper's simulated
+    # R = 15 mm, as in the paper) holds R up to 15 mm; larger R needs a wider silo
+    orifice_radius: [0.0065, 0.008, 0.0095, 0.011, 0.0125, 0.014, 0.015]
+    run:
+      discharge: {transient_time: 0.2, max_time: 6.0}
+  B:                          # 10 g/cm^3, r_f = 5 mm, r_c = 12.5 mm
+    # The paper's k_n = 2000 N/m cannot hold these heavy grains in a column of 4 silo
+    # diameters: at 0.2 m fill height a fine grain under coarse ones already overlapped the
+    # floor by r_f / 2.  The fill is kept at 0.12 m and the silo made wide instead
+    # (4,400 coarse grains at chi_f = 0, 69,000 fine at 1).
+    silo_radius: 0.4
+    fill_height: 0.12
+    chi_f: [0.0, 0.02, 0.06, 0.16, 1.0]
+    orifice_radius: [0.05, 0.0625, 0.075, 0.0875, 0.1]
+    run:
+      discharge: {transient_time: 0.3, max_time: 10.0}
+      checks: {max_overlap_fraction: 0.8}   # fines overlap up to ~0.6 r_f (config.yaml)
+seeds: [1, 2, 3]
+threads_per_simulation: 4
+run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
+  discharge: {steady_crossings: 5000, clog_time: 0.3}
+  checkpoint: {interval_wall_s: 600}
+analysis:
+  annulus_width_over_r_fine: 1.0
+  blocks: 10
+engine:
+  impact_speed: 0.5
+  dt_fraction: 0.02
+# No `checks:` here: tolerance bands are sized from a campaign's own statistical spread
+# (config/ci.yaml), and this one has not been run yet.
+resources:
+  simulate_runtime_min: 2880  # 48 h: the longest job, about 8 core-hours, on 4 threads
+  simulate_mem_mb: 4000
