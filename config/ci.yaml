@@ -39,7 +39,10 @@ checks:
   claims:
     w_increases_with_chi_f: true      # Fig. 2: more fines, more flow
     max_velocity_spread: 0.30         # scaled centre velocity across chi_f (paper: < 1 %, 7 %)
-    fine_fraction_max_pull: 4.0       # fine fraction per annulus = bulk (no segregation)
+    fine_fraction_max_pull: 4.0       # fine fraction per annulus = bulk (no segregation), inside
+    fine_fraction_cases: [A]          # r = R - r_c; the paper's claim (Fig. 6a) is for case A: in
+                                      # case B the rim band where coarse centres cannot cross is
+                                      # up to 44 % of the orifice, and the interior is depleted
 resources:
   simulate_runtime_min: 30
   simulate_mem_mb: 2000

@@ -14,7 +14,7 @@ campaign:
     chi_f: [0.0, 0.02, 0.06, 0.16, 1.0]
     orifice_radius: [0.05, 0.075, 0.1]
     run:
-      discharge: {transient_time: 0.15, max_time: 3.0}   # heavier, larger grains: slower
+      discharge: {transient_time: 0.15, max_time: 5.0}   # heavier, larger grains: slower
       # The paper's k_n = 2000 N/m is soft for these grains (k_n d / (m g) ~ 60 for coarse):
       # a fine grain pressed by coarse ones against the floor or near the orifice overlaps by
       # up to 0.55-0.65 r_f (measured here), so the blow-up guard is raised for case B only.
@@ -22,7 +22,7 @@ campaign:
 seeds: [1]
 threads_per_simulation: 1
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
-  discharge: {transient_time: 0.05, steady_crossings: 1000, max_time: 0.6, clog_time: 0.3}
+  discharge: {transient_time: 0.05, steady_crossings: 1500, max_time: 1.2, clog_time: 0.3}
   checkpoint: {interval_wall_s: 60}
 analysis:
   annulus_width_over_r_fine: 1.0
@@ -48,7 +48,10 @@ checks:
   claims:
     w_increases_with_chi_f: true      # Fig. 2: more fines, more flow
     max_velocity_spread: 0.30         # scaled centre velocity across chi_f (paper: < 1 %, 7 %)
-    fine_fraction_max_pull: 4.0       # fine fraction per annulus = bulk (no segregation)
+    fine_fraction_max_pull: 4.0       # fine fraction per annulus = bulk (no segregation), inside
+    fine_fraction_cases: [A]          # r = R - r_c; the paper's claim (Fig. 6a) is for case A: in
+                                      # case B the rim band where coarse centres cannot cross is
+                                      # up to 44 % of the orifice, and the interior is depleted
 resources:
   simulate_runtime_min: 30
   simulate_mem_mb: 2000

@@ -13,7 +13,7 @@ def snakemake(*args, cwd=ROOT):
     return subprocess.run(["snakemake", *args], cwd=cwd, capture_output=True, text=True, timeout=300)
 
 
-@pytest.mark.parametrize("config", ["config/config.yaml", "config/ci.yaml"])
+@pytest.mark.parametrize("config", ["config/config.yaml", "config/ci.yaml", "config/paper.yaml"])
 def test_dry_run_plans_every_rule(config, tmp_path):
     """A dry run of a fresh copy plans fills, simulations, datasets, fits and every figure."""
     work = tmp_path / "wf"
@@ -23,6 +23,22 @@ def test_dry_run_plans_every_rule(config, tmp_path):
     for rule in ("fill", "simulate", "aggregate", "fit", "contact_properties",
                  "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8"):
         assert f"\n{rule} " in res.stdout, rule
+
+
+def test_default_campaign_covers_the_papers_sweep():
+    """config/config.yaml: both cases, the paper's five chi_f each, R' = R / r_e spanning at
+    least 4 to 12, and every run a valid silodem spec."""
+    import yaml
+    from silodem.campaign import run_spec, run_table
+    from silodem.spec import load_spec
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    assert set(config["campaign"]) == {"A", "B"}
+    assert config["campaign"]["A"]["chi_f"] == [0.0, 0.25, 0.5, 0.75, 1.0]
+    assert config["campaign"]["B"]["chi_f"] == [0.0, 0.02, 0.06, 0.16, 1.0]
+    r_prime = [load_spec(run_spec(r["case"], config["campaign"][r["case"]], config["run"], float(r["chi"]),
+                                  float(r["R"]), r["seed"])).derived["R_over_r_e"]
+               for r in run_table(config)]
+    assert min(r_prime) <= 4.0 + 1e-9 and max(r_prime) >= 12.0
 
 
 def test_unknown_config_key_is_named(tmp_path):
@@ -74,3 +90,52 @@ def test_ci_campaign_end_to_end(tmp_path):
     res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "-n"], cwd=work,
                          capture_output=True, text=True, timeout=300)
     assert "fig7 " in res.stdout and "simulate " not in res.stdout and "fit " not in res.stdout
+    res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "fig7"], cwd=work,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0 and (work / "results/figures/fig7.pdf").is_file()
+    assert [p.stat().st_mtime_ns for p in runs] == stamps
+    res = subprocess.run(["snakemake", "--configfile", "config/ci.yaml", "--report", "report.html"], cwd=work,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    report = (work / "report.html").read_text(errors="replace")
+    assert len(report) > 100_000
+    for name in ("fig2", "fig7", "fig8", "constants"):
+        assert name in report, name
+
+
+def _fine_fraction_dataset(excess_at, r_f=1e-3, r_c=1.5e-3, R=0.0085, nf=0.5, n=2000):
+    """A one-run case dataset whose fine fraction equals nf except +15 % at the annuli
+    excess_at (annuli of width r_f; the last one partial)."""
+    import json
+    import numpy as np
+    import xarray as xr
+    edges = np.append(np.arange(0.0, R, r_f), R)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    f = np.full(centres.size, nf)
+    f[list(excess_at)] += 0.15
+    shape = (1, 1, 1, centres.size)
+    spec = f"r_fine: {r_f}\nr_coarse: {r_c}\n"
+    return xr.Dataset(
+        {"fine_fraction": (("chi_f", "R", "seed", "annulus_f"), f.reshape(shape)),
+         "n_crossings_f": (("chi_f", "R", "seed", "annulus_f"), np.full(shape, float(n))),
+         "r_center_f": (("chi_f", "R", "seed", "annulus_f"), centres.reshape(shape)),
+         "fine_number_fraction": (("chi_f", "R", "seed"), np.full((1, 1, 1), nf))},
+        coords={"chi_f": [0.5], "R": [R], "seed": [1], "annulus_f": np.arange(centres.size)},
+        attrs={"runs": json.dumps([{"spec_yaml": spec}]), "annulus_width_over_r_fine": 1.0})
+
+
+def test_fine_fraction_claim_ignores_the_rim_band_only():
+    """The no-segregation claim passes with fines in excess only within r_c of the rim (where
+    coarse centres cannot cross), fails with an excess inside, and skips unlisted cases."""
+    import pandas as pd
+    from siloflow.checks import check_constants
+    claims = {"fine_fraction_max_pull": 4.0, "fine_fraction_cases": ["A"]}
+    empty = pd.DataFrame(columns=["case", "R", "chi_f", "W", "W_err"])
+    rim = check_constants({}, empty, {"A": _fine_fraction_dataset([7, 8])}, {}, claims)
+    assert rim[0].startswith("PASS fine fraction") and "A rim 13.4" in rim[0], rim
+    inner = check_constants({}, empty, {"A": _fine_fraction_dataset([3])}, {}, claims)
+    assert inner[0].startswith("FAIL fine fraction") and "13.42 sigma" in inner[0], inner
+    other = check_constants({}, empty, {"A": _fine_fraction_dataset([]),
+                                        "B": _fine_fraction_dataset([3], r_f=5e-3, r_c=12.5e-3, R=0.075)},
+                            {}, claims)
+    assert other[0].startswith("PASS fine fraction") and "B inside 13.4" in other[0], other

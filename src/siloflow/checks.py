@@ -1,8 +1,17 @@
 """Check fitted constants against stated bands and the paper's qualitative claims (CI)."""
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pandas as pd
+import yaml
+
+
+def _grain_radii(ds) -> tuple[float, float]:
+    """(r_fine, r_coarse) [m] of a case dataset, from its first run's spec."""
+    spec = yaml.safe_load(json.loads(ds.attrs["runs"])[0]["spec_yaml"])
+    return float(spec["r_fine"]), float(spec["r_coarse"])
 
 
 def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, bands: dict, claims: dict) -> list:
@@ -12,7 +21,12 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
     claims: w_increases_with_chi_f (bool): at every R of every case, W does not decrease from
     one chi_f to the next by more than 2 combined standard errors; max_velocity_spread: the
     largest velocity_spread_{case}; fine_fraction_max_pull: the largest |f - n_f| / sigma of
-    the fine fraction of any annulus with >= 20 crossings against the bulk number fraction.
+    the fine fraction of any annulus with >= 20 crossings against the bulk number fraction,
+    over the annuli inside r = R - r_c of the cases in fine_fraction_cases (default: all): a
+    coarse grain's centre cannot cross within r_c of the rim (it would overlap it), so that band
+    holds fines only by geometry, not by segregation, and the interior is depleted in turn
+    where the band is a large part of the orifice (case B); every case's largest pulls, inside
+    and in the rim band, are reported.
     """
     out = []
     for name, (low, high) in bands.items():
@@ -40,16 +54,24 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
         out.append(f"{'PASS' if ok else 'FAIL'} scaled velocity profiles collapse: spreads {spreads}, "
                    f"must be <= {claims['max_velocity_spread']}")
     if "fine_fraction_max_pull" in claims:
-        pulls = []
-        for ds in datasets.values():
+        checked = claims.get("fine_fraction_cases", sorted(datasets))
+        worst, shown = {}, []
+        for case, ds in sorted(datasets.items()):
             nf, f, n = ds.fine_number_fraction, ds.fine_fraction, ds.n_crossings_f
             with np.errstate(invalid="ignore", divide="ignore"):
                 pull = np.abs(f - nf) / np.sqrt(nf * (1 - nf) / n)
             pull = pull.where((nf > 0) & (nf < 1) & (n >= 20))
-            if np.isfinite(pull).any():
-                pulls.append(float(pull.max()))
-        worst = max(pulls) if pulls else float("nan")
-        ok = (not pulls) or worst <= claims["fine_fraction_max_pull"]
+            r_f, r_c = _grain_radii(ds)
+            half_width = 0.5 * ds.attrs["annulus_width_over_r_fine"] * r_f
+            inside = ds.r_center_f + half_width <= ds.R - r_c + 1e-12
+            for band, where in (("inside", inside), ("rim", ~inside)):
+                if np.isfinite(pull.where(where)).any():
+                    worst[case, band] = float(pull.where(where).max())
+                    shown.append(f"{case} {band} {worst[case, band]:.2f}")
+        inner = [worst[c, "inside"] for c in checked if (c, "inside") in worst]
+        ok = not inner or max(inner) <= claims["fine_fraction_max_pull"]
         out.append(f"{'PASS' if ok else 'FAIL'} fine fraction uniform across the orifice: largest pull "
-                   f"{worst:.2f} sigma, must be <= {claims['fine_fraction_max_pull']}")
+                   f"{max(inner) if inner else float('nan'):.2f} sigma inside r = R - r_c of case(s) "
+                   f"{', '.join(checked)}, must be <= {claims['fine_fraction_max_pull']} "
+                   f"(all: {'; '.join(shown) or '-'})")
     return out

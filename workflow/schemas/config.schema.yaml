@@ -82,6 +82,11 @@ properties:
           w_increases_with_chi_f: {type: boolean}
           max_velocity_spread: {type: number, minimum: 0}
           fine_fraction_max_pull: {type: number, minimum: 0}
+          fine_fraction_cases:
+            type: array
+            items: {enum: [A, B]}
+            minItems: 1
+            uniqueItems: true
   resources:
     type: object
     additionalProperties: false
