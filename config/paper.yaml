@@ -38,5 +38,5 @@ engine:
 # No `checks:` here: tolerance bands are sized from a campaign's own statistical spread
 # (config/ci.yaml), and this one has not been run yet.
 resources:
-  simulate_runtime_min: 2880  # 48 h: the longest job, about 8 core-hours, on 4 threads
+  simulate_runtime_min: 600   # 10 h: the longest job is about 2.4 core-hours (one thread)
   simulate_mem_mb: 4000
