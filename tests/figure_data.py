@@ -8,6 +8,7 @@ steady flow).  ``fill_snapshot`` is a random non-overlapping slab of case B grai
 """
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -106,7 +107,8 @@ def case_dataset(case: str) -> xr.Dataset:
     data["fine_fraction_err"] = (dims + ("annulus_f",), ff_err)
     data["r_center_f"] = (dims + ("annulus_f",), r_f_c)
     ds = xr.Dataset(data, coords={"chi_f": chis, "R": Rs, "seed": list(SEEDS), "species": list(SPECIES)})
-    ds.attrs["case"] = case
+    ds.attrs.update(case=case, annulus_width_over_r_fine=1.0,
+                    runs=json.dumps([{"spec_yaml": f"r_fine: {p['r_f']}\nr_coarse: {p['r_c']}\n"}]))
     return ds
 
 

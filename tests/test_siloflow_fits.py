@@ -185,3 +185,20 @@ def test_fits_reject_bad_input():
         fits.fit_bulk_volume_fraction([1.0, 2.0], [1.0, 2.0])
     with pytest.raises(ValueError, match="gamma and nu must be positive"):
         fits.omega_from_fit(-1.0, 4.0)
+
+
+def test_phi_profile_fit_ignores_the_band_coarse_grains_cannot_cross():
+    """Within r_c of the rim the centre-based phi(r) of a mixture holds fines only and drops
+    by geometry; the profile fits use the annuli inside r = R - r_c and still recover
+    nu = 4 and phi_c, however precisely that drop is measured."""
+    import figure_data
+    from siloflow.constants import fit_all
+    ds = figure_data.case_dataset("B")
+    r_f, r_c = 5e-3, 12.5e-3
+    band = (ds.r_center + 0.5 * r_f > ds.R - r_c + 1e-12) & (ds.chi_f < 1)
+    ds["phi"] = ds.phi.where(~band, 1e-3)
+    ds["phi_err"] = ds.phi_err.where(~band, 1e-4)
+    _, per_run, _ = fit_all({"B": ds})
+    mixed = per_run[(per_run.chi_f < 1) & np.isfinite(per_run.nu)]
+    assert len(mixed) >= 4
+    np.testing.assert_allclose(mixed.nu, 4.0, rtol=0.02)

@@ -20,6 +20,6 @@ from .fits import FitResult
 
 #: Bumped by every change that alters analysis products (datasets, constants, figures); the
 #: workflow passes it to those rules, so they rerun (Snakemake does not track imported code).
-ANALYSIS_VERSION = 2
+ANALYSIS_VERSION = 3
 
 __all__ = ["estimators", "models", "fits", "FitResult", "ANALYSIS_VERSION"]

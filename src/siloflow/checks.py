@@ -1,17 +1,10 @@
 """Check fitted constants against stated bands and the paper's qualitative claims (CI)."""
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pandas as pd
-import yaml
 
-
-def _grain_radii(ds) -> tuple[float, float]:
-    """(r_fine, r_coarse) [m] of a case dataset, from its first run's spec."""
-    spec = yaml.safe_load(json.loads(ds.attrs["runs"])[0]["spec_yaml"])
-    return float(spec["r_fine"]), float(spec["r_coarse"])
+from .datasets import grain_radii
 
 
 def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, bands: dict, claims: dict) -> list:
@@ -61,7 +54,7 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
             with np.errstate(invalid="ignore", divide="ignore"):
                 pull = np.abs(f - nf) / np.sqrt(nf * (1 - nf) / n)
             pull = pull.where((nf > 0) & (nf < 1) & (n >= 20))
-            r_f, r_c = _grain_radii(ds)
+            r_f, r_c = grain_radii(ds)
             half_width = 0.5 * ds.attrs["annulus_width_over_r_fine"] * r_f
             inside = ds.r_center_f + half_width <= ds.R - r_c + 1e-12
             for band, where in (("inside", inside), ("rim", ~inside)):

@@ -32,6 +32,20 @@ SCALARS = {
 }
 
 
+def grain_radii(ds: xr.Dataset) -> tuple[float, float]:
+    """(r_fine, r_coarse) [m] of a case dataset (from its first run's spec)."""
+    spec = yaml.safe_load(json.loads(ds.attrs["runs"])[0]["spec_yaml"])
+    return float(spec["r_fine"]), float(spec["r_coarse"])
+
+
+def coarse_free_edge(ds: xr.Dataset, chi_f: float, R: float) -> float:
+    """Radius [m] beyond which the largest grains of the mixture cannot cross the orifice
+    (their centres stay one radius inside the rim): R - r_coarse, or R - r_fine for fines only.
+    Outlet profiles beyond it hold the smaller grains only, by geometry."""
+    r_f, r_c = grain_radii(ds)
+    return R - (r_f if chi_f >= 1.0 else r_c)
+
+
 def _attrs(units, long_name):
     return {"units": units, "long_name": long_name}
 
