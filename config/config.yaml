@@ -4,7 +4,7 @@
 campaign:
   A:                          # glass, r_f = 1.0 mm, r_c = 1.5 mm
     silo_radius: 0.027        # m (paper: larger; >= 2.1 R here)
-    fill_height: 0.035        # m (3,000-11,000 grains; paper: >= 4 silo diameters)
+    fill_height: 0.035        # m (3,400-11,500 grains; paper: >= 4 silo diameters)
     chi_f: [0.0, 0.25, 0.5, 0.75, 1.0]
     orifice_radius: [0.0065, 0.0085, 0.0105, 0.0125]
   B:                          # 10 g/cm^3, r_f = 5 mm, r_c = 12.5 mm

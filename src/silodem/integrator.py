@@ -106,7 +106,8 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
     """Advance ``nsteps`` steps of ``dt`` [s] from time ``t0`` [s], all in compiled code.
 
     Returns (steps_done, nrebuild, lost, start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
-    wstart, wslot, ev_f, ev_i, nev).  It stops early only if a rebuild lost a contact history (lost > 0).
+    wstart, wslot, ev_f, ev_i, nev).  It stops early only if a rebuild lost a contact history
+    (lost > 0).
     """
     nrebuild = 0
     lost = 0
