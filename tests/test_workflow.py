@@ -90,7 +90,7 @@ def test_ci_campaign_end_to_end(tmp_path):
     res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "-n"], cwd=work,
                          capture_output=True, text=True, timeout=300)
     assert "fig7 " in res.stdout and "simulate " not in res.stdout and "fit " not in res.stdout
-    res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "fig7"], cwd=work,
+    res = subprocess.run(["snakemake", "fig7", "--cores", "2", "--configfile", "config/ci.yaml"], cwd=work,
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0 and (work / "results/figures/fig7.pdf").is_file()
     assert [p.stat().st_mtime_ns for p in runs] == stamps
