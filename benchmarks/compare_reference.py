@@ -26,10 +26,13 @@ def psps(text: str) -> float:
     return float(m[-1])
 
 
-def run_ours(bench, threads, warmup, steps):
+def run_ours(bench, threads, warmup, steps, case="10k", env=None):
+    """Particle-steps per second of silo_bench.py (``env``: the environment, e.g. another
+    PYTHONPATH for the engine)."""
     out = subprocess.run([sys.executable, str(HERE / "silo_bench.py"), "--bench-dir", str(bench),
-                          "--threads", str(threads), "--warmup", str(warmup), "--steps", str(steps)],
-                         capture_output=True, text=True, check=True).stdout
+                          "--case", case, "--threads", str(threads), "--warmup", str(warmup),
+                          "--steps", str(steps)],
+                         capture_output=True, text=True, check=True, env=env).stdout
     row = out.strip().splitlines()[-1].split()
     return float(row[5])
 

@@ -13,22 +13,11 @@ import os
 import pathlib
 import statistics
 import subprocess
-import sys
 import tempfile
 
-HERE = pathlib.Path(__file__).resolve().parent
-REPO = HERE.parent
+from compare_reference import DEFAULT_BENCH, run_ours
 
-
-def bench(src: pathlib.Path, args, threads: int) -> float:
-    """Particle-steps per second of silo_bench.py run with the engine in ``src``."""
-    env = dict(os.environ, PYTHONPATH=str(src))
-    cmd = [sys.executable, str(HERE / "silo_bench.py"), "--case", args.case, "--threads", str(threads),
-           "--warmup", str(args.warmup), "--steps", str(args.steps)]
-    if args.bench_dir:
-        cmd += ["--bench-dir", str(args.bench_dir)]
-    out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout
-    return float(out.strip().splitlines()[-1].split()[5])
+REPO = pathlib.Path(__file__).resolve().parents[1]
 
 
 def main():
@@ -39,7 +28,7 @@ def main():
     ap.add_argument("--case", default="10k", choices=["10k", "40k"])
     ap.add_argument("--warmup", type=int, default=2000)
     ap.add_argument("--steps", type=int, default=8000)
-    ap.add_argument("--bench-dir", type=pathlib.Path, default=None)
+    ap.add_argument("--bench-dir", type=pathlib.Path, default=DEFAULT_BENCH)
     args = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="silodem-baseline-") as tmp:
         wt = pathlib.Path(tmp) / "tree"
@@ -52,7 +41,9 @@ def main():
             for threads in args.threads:
                 ratios = []
                 for rnd in range(1, args.rounds + 1):
-                    speed = {name: bench(src, args, threads) for name, src in sides.items()}
+                    speed = {name: run_ours(args.bench_dir, threads, args.warmup, args.steps, args.case,
+                                            env=dict(os.environ, PYTHONPATH=str(src)))
+                             for name, src in sides.items()}
                     ratios.append(speed["this tree"] / speed["baseline"])
                     print(f"{threads:7d} {rnd:5d} {speed['baseline']:10.4g} {speed['this tree']:10.4g} "
                           f"{ratios[-1]:6.3f}", flush=True)

@@ -36,9 +36,12 @@ def load_case(bench_dir: pathlib.Path, case: str):
 
 
 def make_system(data, zlo, ztop):
+    """The reference problem's System for packing ``data`` (N, 4: x y z r [m]): paper contact
+    law, dt = t_c/50 of the lightest pair (the reference codes' dt for the kit's packings),
+    orifice open, re-feeding below zlo to the top."""
     rho, kn = 2400.0, 2000.0
-    m = 4.0 / 3.0 * math.pi * 1e-3**3 * rho
-    dt = math.pi * math.sqrt(0.5 * m / kn) / 50.0        # the reference codes' dt
+    m = 4.0 / 3.0 * math.pi * data[:, 3].min() ** 3 * rho
+    dt = math.pi * math.sqrt(0.5 * m / kn) / 50.0
     return silodem.System(
         positions=data[:, :3], radii=data[:, 3], densities=rho, contact=silodem.PAPER_CONTACT,
         walls=[silodem.Cylinder(22.5e-3), silodem.OrificePlate(orifice_radius=7.5e-3)],

@@ -12,7 +12,6 @@ start-up of a second process (warm kernel cache) running a short simulation.
     python benchmarks/targets.py --rows 10k --threads 1 2 --steps 4000
 """
 import argparse
-import math
 import pathlib
 import resource
 import subprocess
@@ -24,26 +23,14 @@ import numpy as np
 import silodem
 from silodem.silo import make_fill
 from silodem.spec import load_spec
-from silo_bench import DEFAULT_BENCH, load_case
+from silo_bench import DEFAULT_BENCH, load_case, make_system
 from profile_step import profile
 
 HERE = pathlib.Path(__file__).resolve().parent
 CACHE = HERE / ".cache"
-RHO, KN = 2400.0, 2000.0
+RHO = 2400.0
 SILO_RADIUS, ORIFICE_RADIUS = 22.5e-3, 7.5e-3
 BINARY = dict(r_fine=0.6e-3, r_coarse=1.5e-3, chi_f=0.16, n_particles=10000)
-
-
-def system(data, zlo, ztop, threads):
-    """The reference problem's System for packing ``data`` (N, 4: x y z r [m]): paper contact
-    law, dt = t_c/50 of the lightest pair, orifice open, re-feeding below zlo to the top."""
-    silodem.set_threads(threads)
-    m = 4.0 / 3.0 * math.pi * data[:, 3].min() ** 3 * RHO
-    dt = math.pi * math.sqrt(0.5 * m / KN) / 50.0
-    return silodem.System(
-        positions=data[:, :3], radii=data[:, 3], densities=RHO, contact=silodem.PAPER_CONTACT,
-        walls=[silodem.Cylinder(SILO_RADIUS), silodem.OrificePlate(orifice_radius=ORIFICE_RADIUS)],
-        dt=dt, crossing_plane_z=0.0, refeed_below=zlo, refeed_shift=ztop - zlo)
 
 
 def stacked(data, zlo, ztop, copies):
@@ -73,7 +60,8 @@ def binary_packing():
 
 
 def measure(data, zlo, ztop, threads, warmup, steps):
-    sim = system(data, zlo, ztop, threads)
+    silodem.set_threads(threads)
+    sim = make_system(data, zlo, ztop)
     sim.step(warmup)
     r0 = sim.rebuilds
     t0 = time.perf_counter()
@@ -136,7 +124,8 @@ def main():
         for row in args.rows:
             print(f"speed-up 2 threads / 1 thread, {row}: {cost[row, 1] / cost[row, 2]:.2f}")
     if "10k" in packings:
-        sim = system(*packings["10k"], 2)
+        silodem.set_threads(2)
+        sim = make_system(*packings["10k"])
         sim.step(args.warmup)
         spent, nreb = profile(sim, 2000)
         print(f"neighbour rebuilds, 2 threads, 10k: {spent['rebuild'] / sum(spent.values()):.1%} "

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .datasets import grain_radii
+from .datasets import inside_coarse_free_edge
 
 
 def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, bands: dict, claims: dict) -> list:
@@ -54,9 +54,7 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
             with np.errstate(invalid="ignore", divide="ignore"):
                 pull = np.abs(f - nf) / np.sqrt(nf * (1 - nf) / n)
             pull = pull.where((nf > 0) & (nf < 1) & (n >= 20))
-            r_f, r_c = grain_radii(ds)
-            half_width = 0.5 * ds.attrs["annulus_width_over_r_fine"] * r_f
-            inside = ds.r_center_f + half_width <= ds.R - r_c + 1e-12
+            inside = inside_coarse_free_edge(ds, ds.r_center_f, ds.chi_f, ds.R)
             for band, where in (("inside", inside), ("rim", ~inside)):
                 if np.isfinite(pull.where(where)).any():
                     worst[case, band] = float(pull.where(where).max())

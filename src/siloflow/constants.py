@@ -18,22 +18,23 @@ import pandas as pd
 import xarray as xr
 
 from . import fits, models
-from .datasets import coarse_free_edge, grain_radii
+from .datasets import inside_coarse_free_edge
 
 MIN_ANNULUS_CROSSINGS = 20
 
 
-def _profile_fit(ds_run, edge, half_width, species="all"):
+def _profile_fit(ds_run, inside_edge, species="all"):
     """(velocity fit, volume-fraction fit) of one run's profiles, or (None, None).
 
-    phi(r) is fitted over the annuli inside ``edge`` [m] (datasets.coarse_free_edge): beyond
-    it the centre-based volume fraction counts the smaller grains only and falls by geometry.
+    phi(r) is fitted over the annuli where ``inside_edge`` (datasets.inside_coarse_free_edge):
+    beyond, the centre-based volume fraction counts the smaller grains only and falls by
+    geometry.
     """
     p = ds_run.sel(species=species)
     r, R = p.r_center.values, float(ds_run.R)
     ok = (p.n_crossings.values >= MIN_ANNULUS_CROSSINGS) & np.isfinite(p.V.values) & (p.V_err.values > 0) \
         & (p.phi_err.values > 0) & (p.phi_err.values < 0.5 * p.phi.values) & (r < R)
-    inside = ok & (r + half_width <= edge + 1e-12)
+    inside = ok & inside_edge
     if ok.sum() < 3 or inside.sum() < 3:
         return None, None
     with warnings.catch_warnings():
@@ -62,7 +63,6 @@ def _weighted_mean(values, errors):
 def fit_all(datasets: dict, g: float = models.G):
     rows, profile_fits = [], {}
     for case, ds in datasets.items():
-        half_width = 0.5 * ds.attrs["annulus_width_over_r_fine"] * grain_radii(ds)[0]
         names = ("a", "gamma", "phi_c", "nu", "Omega", "a_fine", "gamma_fine", "a_coarse", "gamma_coarse")
         shape = (ds.sizes["chi_f"], ds.sizes["R"], ds.sizes["seed"])
         out = {n: np.full(shape, np.nan) for n in names}
@@ -73,8 +73,8 @@ def fit_all(datasets: dict, g: float = models.G):
                     run = ds.sel(chi_f=chi, R=R, seed=seed)
                     if not np.isfinite(float(run.W)):
                         continue
-                    edge = coarse_free_edge(ds, float(chi), float(R))
-                    vfit, pfit = _profile_fit(run, edge, half_width)
+                    inside = inside_coarse_free_edge(ds, run.r_center.values, float(chi), float(R))
+                    vfit, pfit = _profile_fit(run, inside)
                     row = dict(case=case, chi_f=float(chi), R=float(R), seed=int(seed),
                                W=float(run.W), W_err=float(run.W_err), r_e=float(run.r_e),
                                R_prime=float(run.R_prime), rho=float(run.rho), phi_B=float(run.phi_B),
@@ -89,7 +89,7 @@ def fit_all(datasets: dict, g: float = models.G):
                         out["Omega"][i, j, k], err["Omega"][i, j, k] = om, om_err
                         row["Omega"], row["Omega_err"] = om, om_err
                     for sp in ("fine", "coarse"):
-                        sv, _ = _profile_fit(run, edge, half_width, sp)
+                        sv, _ = _profile_fit(run, inside, sp)
                         if sv is not None:
                             for n in ("a", "gamma"):
                                 out[f"{n}_{sp}"][i, j, k], err[f"{n}_{sp}"][i, j, k] = sv.value(n), sv.error(n)

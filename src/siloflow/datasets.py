@@ -38,12 +38,15 @@ def grain_radii(ds: xr.Dataset) -> tuple[float, float]:
     return float(spec["r_fine"]), float(spec["r_coarse"])
 
 
-def coarse_free_edge(ds: xr.Dataset, chi_f: float, R: float) -> float:
-    """Radius [m] beyond which the largest grains of the mixture cannot cross the orifice
-    (their centres stay one radius inside the rim): R - r_coarse, or R - r_fine for fines only.
-    Outlet profiles beyond it hold the smaller grains only, by geometry."""
+def inside_coarse_free_edge(ds: xr.Dataset, r_center, chi_f, R):
+    """True for the annuli (centres r_center [m]) lying wholly inside the radius beyond which
+    the largest grains of the mixture cannot cross the orifice (their centres stay one radius
+    inside the rim): R - r_coarse, or R - r_fine for fines only (chi_f = 1).  Outlet profiles
+    beyond it hold the smaller grains only, by geometry.  Scalars, arrays or DataArrays."""
     r_f, r_c = grain_radii(ds)
-    return R - (r_f if chi_f >= 1.0 else r_c)
+    half_width = 0.5 * ds.attrs["annulus_width_over_r_fine"] * r_f
+    largest = r_c + (r_f - r_c) * (chi_f >= 1.0)
+    return r_center + half_width <= R - largest + 1e-12
 
 
 def _attrs(units, long_name):

@@ -33,7 +33,7 @@ from matplotlib.patches import Circle, Patch
 from matplotlib.ticker import NullFormatter
 
 from . import fits, models
-from .datasets import coarse_free_edge, grain_radii
+from .datasets import inside_coarse_free_edge
 from .models import G
 
 __all__ = ["chi_style", "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8"]
@@ -714,7 +714,7 @@ def _finish(fig, chis, title):
 # ---------------------------------------------------------------------------- Fig. 6
 def _phi_c_fixed_nu(r, phi, err, R, inside, nu=4.0):
     # annuli with a usable estimate, and inside (mask) the edge beyond which the largest grains
-    # cannot cross (datasets.coarse_free_edge): there phi falls by geometry
+    # cannot cross (datasets.inside_coarse_free_edge): there phi falls by geometry
     ok = inside & np.isfinite(phi) & (phi > 0) & (r < R) & np.isfinite(err) & (err > 0) & (err < 0.5 * phi)
     sig = err[ok]
     try:
@@ -781,9 +781,7 @@ def fig6(datasets, profile_fits):
                 Rs.add(R)
                 chis.add(float(chi))
                 if float(chi) in (0.0, 1.0):
-                    half = 0.5 * d.attrs["annulus_width_over_r_fine"] * grain_radii(d)[0]
-                    inside = r + half <= coarse_free_edge(d, float(chi), R) + 1e-12
-                    pc = _phi_c_fixed_nu(r, p, e, R, inside)
+                    pc = _phi_c_fixed_nu(r, p, e, R, inside_coarse_free_edge(d, r, float(chi), R))
                     if pc is not None:
                         xx = np.linspace(0, 1, 200)
                         fit_lines.append(ax.plot(xx, models.volume_fraction_profile(xx, 1.0, pc[0], 4.0),
