@@ -60,7 +60,7 @@ def profile(sim, steps):
         particle_forces(s._pos, s._vel, s._omg, s._frc, s._trq, s._scal, s._start, s._rstart,
                         s._rpair, s._pf, s._pt, s._pdel, s._wstart, s._wslot, s._wtype,
                         s._wpar, s._whist, s._wdel,
-                        par, s.gravity, s.dt, 0.5 * s.dt)
+                        s.wall_contact.as_array(), s.gravity, s.dt, 0.5 * s.dt)
         t5 = clock()
         for name, a, b in (("kick_drift", t0, t1), ("scan", t1, t2), ("rebuild", t2, t3),
                            ("pair_forces", t3, t4), ("particle_forces", t4, t5)):

@@ -46,3 +46,39 @@ def run_table(config: dict) -> list[dict]:
         for case, sweep in config["campaign"].items()
         for chi, R, seed in itertools.product(sweep["chi_f"], sweep["orifice_radius"], config["seeds"])
     ]
+
+
+def sensitivity_table(sconfig: dict) -> list[dict]:
+    """Every run of a sensitivity config (config/sensitivity.yaml): the base point and, per
+    factor, each level's overrides merged over it, for every seed.  Returns dicts of name
+    (run path stem), factor, level (the base's runs carry factor 'base' and level 'base'),
+    seed, spec (mapping) and fill (the name of the first run with the same settled fill, so
+    that runs differing only in discharge rules share it).  Raises ValueError naming the
+    factor and level of a bad spec, or of a level equal to the base point."""
+    from .spec import SpecError, load_spec
+
+    def checked(spec, where):
+        try:
+            return load_spec(spec)
+        except (SpecError, ValueError) as err:
+            raise ValueError(f"sensitivity {where}: {err}") from None
+
+    rows, fills = [], {}
+    for seed in sconfig["seeds"]:
+        base = _merged(sconfig["base"], {"seed": int(seed)})
+        base_spec = checked(base, "base point")
+        points = [("base", "base", base, base_spec)]
+        for factor, f in sconfig["factors"].items():
+            for level, over in f["levels"].items():
+                spec = _merged(base, over)
+                parsed = checked(spec, f"factor {factor!r}, level {level!r}")
+                if parsed.digest() == base_spec.digest():
+                    raise ValueError(f"sensitivity factor {factor!r}, level {level!r}: the same run as the base "
+                                     f"point (the base level is {f['base']!r})")
+                points.append((factor, str(level), spec, parsed))
+        for factor, level, spec, parsed in points:
+            name = "base" if factor == "base" else f"{factor}-{level}"
+            name = f"{name}_s{seed}"
+            fill = fills.setdefault(parsed.fill_digest(), name)
+            rows.append(dict(name=name, factor=factor, level=level, seed=int(seed), spec=spec, fill=fill))
+    return rows

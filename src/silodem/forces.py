@@ -18,11 +18,12 @@ N_SCALARS = 4
 def pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
     """Contact force of every listed pair on its first particle.
 
+    par: pair contact parameters (kn, kt, gamma_n, gamma_t, mu, cap_total).
     Writes pf (3, P): force on i [N] (j gets -pf); pt (3, P): n x F_t [N], the torque on each
     body being its lever arm (r - delta/2) times pt; pdel (P,): overlap [m], 0 when apart;
     hist (3, P): tangential springs [m], updated in place.
     """
-    kn, kt, gn, gt, mu = par[0], par[1], par[2], par[3], par[4]
+    kn, kt, gn, gt, mu, cap = par[0], par[1], par[2], par[3], par[4], par[5]
     # Branch-free: every pair is evaluated and pairs apart get zeros by selection, so that
     # LLVM vectorises this loop (gathers of the particle data, four pairs per instruction).
     for p in prange(pi.shape[0]):
@@ -49,7 +50,7 @@ def pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
         vcz = vel[2, i] - vel[2, j] + wx * ny - wy * nx
         fn, ftx, fty, ftz, sx, sy, sz = contact_force(
             nx, ny, nz, delta, vcx, vcy, vcz, hist[0, p], hist[1, p], hist[2, p],
-            kn, kt, gn, gt, mu, dt_spring)
+            kn, kt, gn, gt, mu, cap, dt_spring)
         hist[0, p] = sx if touch else 0.0
         hist[1, p] = sy if touch else 0.0
         hist[2, p] = sz if touch else 0.0
@@ -64,15 +65,15 @@ def pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
 
 @parallel_kernel
 def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
-                    wstart, wslot, wtype, wpar, whist, wdel, par, gravity, dt_spring, half_kick):
+                    wstart, wslot, wtype, wpar, whist, wdel, wall_par, gravity, dt_spring, half_kick):
     """Total force and torque on every particle, then (if half_kick > 0) v += half_kick*F/m.
 
     Gravity m*g, the particle's own pairs (start) and the pairs where it is second
     (rstart/rpair), then the contacts with the wall slots in its wall list (wstart/wslot; same
-    law, lever arm r - delta), summed in that fixed order.  wdel (W, N) receives the overlaps
-    [m] of the listed slots; whist (W, 3, N) the wall springs.
+    law with the wall parameters ``wall_par``, lever arm r - delta), summed in that fixed order.
+    wdel (W, N) receives the overlaps [m] of the listed slots; whist (W, 3, N) the wall springs.
     """
-    kn, kt, gn, gt, mu = par[0], par[1], par[2], par[3], par[4]
+    kn, kt, gn, gt, mu, cap = wall_par[0], wall_par[1], wall_par[2], wall_par[3], wall_par[4], wall_par[5]
     for i in prange(pos.shape[1]):
         r = scal[RADIUS, i]
         m = scal[MASS, i]
@@ -114,7 +115,7 @@ def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt,
             vcz = vel[2, i] + a * (omg[0, i] * ny - omg[1, i] * nx)
             fn, ftx, fty, ftz, sx, sy, sz = contact_force(
                 nx, ny, nz, delta, vcx, vcy, vcz, whist[w, 0, i], whist[w, 1, i], whist[w, 2, i],
-                kn, kt, gn, gt, mu, dt_spring)
+                kn, kt, gn, gt, mu, cap, dt_spring)
             whist[w, 0, i] = sx
             whist[w, 1, i] = sy
             whist[w, 2, i] = sz

@@ -101,9 +101,10 @@ def scan(t, dt, pos, vel, ids, zprev, disp2, flag, zc, refeed_below, refeed_shif
 @kernel
 def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
             start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
-            wstart, wslot, wtype, wpar, whist, wdel, par, gravity, skin, cell_size,
+            wstart, wslot, wtype, wpar, whist, wdel, par, wall_par, gravity, skin, cell_size,
             zc, refeed_below, refeed_shift, ev_f, ev_i, nev):
     """Advance ``nsteps`` steps of ``dt`` [s] from time ``t0`` [s], all in compiled code.
+    par, wall_par: contact parameters of particle pairs and of walls (ContactParams.as_array).
 
     Returns (steps_done, nrebuild, lost, start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
     wstart, wslot, ev_f, ev_i, nev).  It stops early only if a rebuild lost a contact history
@@ -132,7 +133,7 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
             nrebuild += 1
         pair_forces(pi, pj, pos, vel, omg, scal[RADIUS], hist, pf, pt, pdel, par, dt)
         particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
-                        wstart, wslot, wtype, wpar, whist, wdel, par, gravity, dt, 0.5 * dt)
+                        wstart, wslot, wtype, wpar, whist, wdel, wall_par, gravity, dt, 0.5 * dt)
         done += 1
         if lost > 0:
             break

@@ -13,13 +13,20 @@ import numpy as np
 MAX_DT_FRACTION = 0.1
 
 
+#: Coulomb caps of the tangential force (silodem.contact): 'elastic' compares only k_t zeta
+#: with mu F_n (YADE, LIGGGHTS; the default), 'total' caps the whole force with its dashpot
+#: (the paper's literal F_t = min(mu F_n, |k_t zeta - gamma_t v_t|)).
+TANGENTIAL_CAPS = ("elastic", "total")
+
+
 @dataclass(frozen=True)
 class ContactParams:
-    """Linear spring-dashpot contact with Coulomb friction, the same for pairs and walls.
+    """Linear spring-dashpot contact with Coulomb friction (one set for particle pairs, one
+    for walls; by default the same).
 
     kn: normal stiffness [N/m]; kt: tangential stiffness [N/m]; gamma_n, gamma_t: absolute
-    normal and tangential damping coefficients [N s/m]; mu: Coulomb friction coefficient [-].
-    Defaults are the paper's values (k_t = 2/7 k_n).
+    normal and tangential damping coefficients [N s/m]; mu: Coulomb friction coefficient [-];
+    tangential_cap: one of TANGENTIAL_CAPS.  Defaults are the paper's values (k_t = 2/7 k_n).
     """
 
     kn: float = 2000.0
@@ -27,9 +34,15 @@ class ContactParams:
     gamma_n: float = 0.03
     gamma_t: float = 0.02
     mu: float = 0.55
+    tangential_cap: str = "elastic"
 
     def __post_init__(self):
+        if self.tangential_cap not in TANGENTIAL_CAPS:
+            raise ValueError(f"contact parameter tangential_cap={self.tangential_cap!r}: allowed are "
+                             f"{list(TANGENTIAL_CAPS)}")
         for name, value in asdict(self).items():
+            if name == "tangential_cap":
+                continue
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
                 raise ValueError(f"contact parameter {name}={value!r} must be a finite number")
             object.__setattr__(self, name, float(value))
@@ -40,8 +53,9 @@ class ContactParams:
                 raise ValueError(f"contact parameter {name}={getattr(self, name)} must be >= 0")
 
     def as_array(self) -> np.ndarray:
-        """The parameters in kernel order: kn, kt, gamma_n, gamma_t, mu."""
-        return np.array([self.kn, self.kt, self.gamma_n, self.gamma_t, self.mu], dtype=np.float64)
+        """The parameters in kernel order: kn, kt, gamma_n, gamma_t, mu, cap (0 elastic, 1 total)."""
+        return np.array([self.kn, self.kt, self.gamma_n, self.gamma_t, self.mu,
+                         float(TANGENTIAL_CAPS.index(self.tangential_cap))], dtype=np.float64)
 
 
 #: The paper's contact parameters (Madrid, Asencio & Maza 2017, Sec. II B).

@@ -11,11 +11,22 @@ Protocol (stated rules, all in the spec):
   on a light one squeezed against the floor (two springs in series: overlap v sqrt(m/(2 k_n))).
   The cap is applied at least every quarter of the time gravity needs to add v_cap.  Soft,
   heavy grains such as case B would otherwise pass through each other when poured.
+* Fill protocols (``fill.protocol``): 'loose' as above; 'dense' settles the same insertion
+  with friction switched off (mu = 0 for grains and walls: frictionless spheres slide into a
+  dense random packing), then restores the friction and settles again (at least the time to
+  fall one coarse diameter, sqrt(4 r_c / g)) before the orifice opens.  The settled packing's
+  volume fraction in the probe slab is recorded with the fill (``Fill.bulk_volume_fraction``).
+* Polydispersity (``polydispersity`` p > 0): each grain's radius is drawn uniformly in
+  r_species x [1 - p, 1 + p] (its own random stream, so p = 0 leaves every other draw as it
+  was); the crossing log records each grain's own radius and mass.
 * Discharge: the lid is replaced by the plate with the orifice at t = 0 of the discharge.  Every
   downward or upward crossing of z = 0 inside the orifice is logged with a uid never reused.
   Grains below z = -reinsert_depth are put back at rest at random free spots between one and
   two coarse radii above the free surface (higher only if no spot is free), keeping their
-  species.
+  species.  With ``discharge.reinsertion: false`` the column drains instead: such grains are
+  parked, immobile, on a lattice far enough below the plate that no falling grain reaches it
+  (``System.park_particles``), and the run stops (status 'drained') once the free surface is
+  below ``discharge.drain_min_height``.
 * Start-up transient: the steady window opens when the crossed mass reaches
   ``discharge.transient_mass_fraction`` x the silo's contents, or, if
   ``discharge.transient_time`` is set, at that time after the opening (better for tall silos,
@@ -39,12 +50,12 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from .insertion import first_free_candidate, random_fill
-from .params import ContactParams
-from .spec import RunSpec
+from .spec import RunSpec, contact_laws
 from .system import System
 from .walls import Cylinder, OrificePlate
 
@@ -78,8 +89,14 @@ def slab_probe(pos, vel, rad, z_lo, z_hi, silo_radius):
     return float(phi), v_down
 
 
+def slab_bounds(height: float, slab) -> tuple[float, float]:
+    """Heights [m] of the bulk probe slab: ``slab`` (fractions) of the settled fill height."""
+    return slab[0] * height, slab[1] * height
+
+
 class Fill:
-    """A settled fill (the System with the lid closed) and the species of every grain."""
+    """A settled fill (the System with the lid closed), the species of every grain, and the
+    packing's volume fraction in the bulk probe slab (``bulk_volume_fraction``)."""
 
     def __init__(self, spec: RunSpec, system: System, species: np.ndarray, settle_time: float, wall_s: float):
         self.fill_digest = spec.fill_digest()
@@ -88,6 +105,10 @@ class Fill:
         self.settle_time = settle_time
         self.wall_s = wall_s
         self.height = surface_height(system.positions[:, 2])
+        a = system.internal_arrays()
+        self.bulk_volume_fraction = slab_probe(a["position"], a["velocity"], a["radius"],
+                                               *slab_bounds(self.height, spec["probes"]["slab"]),
+                                               spec["silo_radius"])[0]
 
 
 def make_fill(spec: RunSpec, progress=None) -> Fill:
@@ -97,33 +118,49 @@ def make_fill(spec: RunSpec, progress=None) -> Fill:
     species = np.array([FINE] * d["n_fine"] + [COARSE] * d["n_coarse"], dtype=np.int8)
     rng.shuffle(species)
     radii = np.where(species == FINE, v["r_fine"], v["r_coarse"])
-    rs, rc = v["silo_radius"], v["r_coarse"]
+    if v["polydispersity"] > 0:
+        p = v["polydispersity"]
+        radii = radii * np.random.default_rng([v["seed"], 3]).uniform(1 - p, 1 + p, radii.size)
+    rs, rc = v["silo_radius"], v["r_coarse"] * (1 + v["polydispersity"])     # largest radius
     volume = float(np.sum(4.0 / 3.0 * np.pi * radii**3))
     z_top = volume / (v["fill"]["insert_packing_fraction"] * np.pi * (rs - rc) ** 2) + 2 * rc
     positions = random_fill(radii, rs, z_top, rng)
     start = time.perf_counter()
-    sim = System(positions, radii, v["density"], contact=ContactParams(**v["contact"]),
+    pair, wall = contact_laws(v)
+    dense = v["fill"]["protocol"] == "dense"
+    sim = System(positions, radii, v["density"],
+                 contact=replace(pair, mu=0.0) if dense else pair,
+                 wall_contact=replace(wall, mu=0.0) if dense else wall,
                  walls=[Cylinder(rs), OrificePlate(orifice_radius=0.0)],
                  gravity=(0.0, 0.0, -v["gravity"]), dt_fraction=v["dt_fraction"])
     m_mean, r_mean = float(sim.masses.mean()), float(radii.mean())
     m_heavy = float(sim.masses.max())
-    v_cap = v["fill"]["max_impact_overlap"] * v["r_fine"] / math.sqrt(m_heavy / v["contact"]["kn"])
+    r_small = v["r_fine"] * (1 - v["polydispersity"])
+    v_cap = v["fill"]["max_impact_overlap"] * r_small / math.sqrt(m_heavy / min(pair.kn, wall.kn))
     steps = max(1, min(v["chunk_steps"], int(0.25 * v_cap / (v["gravity"] * sim.dt))))
     ke_limit = v["fill"]["ke_threshold"] * m_mean * v["gravity"] * r_mean
-    t_fall = math.sqrt(2 * z_top / v["gravity"])
+    _settle(sim, v, steps, v_cap, ke_limit, math.sqrt(2 * z_top / v["gravity"]), progress)
+    if dense:
+        sim.set_contact(pair, wall)
+        _settle(sim, v, steps, v_cap, ke_limit, sim.time + math.sqrt(4 * rc / v["gravity"]), progress)
+    return Fill(spec, sim, species, sim.time, time.perf_counter() - start)
+
+
+def _settle(sim: System, v: dict, steps: int, v_cap: float, ke_limit: float, t_min: float, progress) -> None:
+    """Step with the fill's speed cap until t > t_min [s] and KE per grain < ke_limit [J]."""
+    friction = "" if sim.contact.mu > 0 or v["contact"]["mu"] == 0 else " (frictionless)"
     while True:
         sim.step(steps)
         sim.limit_speed(v_cap)
         ke = sim.kinetic_energy() / sim.n_particles
         check_state(sim, v["checks"]["max_overlap_fraction"])
         if progress:
-            progress.update(f"fill t={sim.time:.3f} s KE/grain={ke:.2e} J (target {ke_limit:.1e})")
-        if sim.time > t_fall and ke < ke_limit:
-            break
+            progress.update(f"fill{friction} t={sim.time:.3f} s KE/grain={ke:.2e} J (target {ke_limit:.1e})")
+        if sim.time > t_min and ke < ke_limit:
+            return
         if sim.time > v["fill"]["max_time"]:
             raise RuntimeError(f"the fill did not settle within fill.max_time = {v['fill']['max_time']} s "
                                f"(KE per grain {ke:.3e} J, threshold {ke_limit:.3e} J)")
-    return Fill(spec, sim, species, sim.time, time.perf_counter() - start)
 
 
 def check_state(sim: System, max_overlap_fraction: float) -> None:
@@ -165,6 +202,8 @@ class Discharge:
         self.species = fill.species
         self.fill_height = fill.height
         self.fill_settle_time = fill.settle_time
+        self.fill_bulk_volume_fraction = fill.bulk_volume_fraction
+        self.radii = self.sim.radii
         a = self.sim.internal_arrays()
         self.fill_volume_fraction = float(np.sum(4.0 / 3.0 * np.pi * a["radius"] ** 3)
                                           / (np.pi * v["silo_radius"] ** 2 * fill.height))
@@ -173,8 +212,7 @@ class Discharge:
         self.sim.crossing_plane_z = 0.0
         self.t0 = self.sim.time
         self.total_mass = float(self.sim.masses.sum())
-        lo, hi = v["probes"]["slab"]
-        self.slab = (lo * self.fill_height, hi * self.fill_height)
+        self.slab = slab_bounds(self.fill_height, v["probes"]["slab"])
         self.crossings = []               # dicts of arrays, one per chunk
         self.next_uid = 0
         self.crossed_mass = 0.0
@@ -184,6 +222,9 @@ class Discharge:
         self.last_crossing = 0.0
         self.reinserted = 0
         self.reinserted_mass = 0.0
+        self.drained = 0                  # grains parked below the plate (no reinsertion)
+        self.drained_mass = 0.0
+        self.parked = np.zeros(self.sim.n_particles, dtype=bool)
         self.probes = []
         self.next_probe = 0.0
         self.clogs = []                   # (time, arch height [m], grains near the orifice)
@@ -224,6 +265,8 @@ class Discharge:
             self._clog()
         if self.steady_start is not None and self.steady_crossings >= d["steady_crossings"]:
             self.status = "completed"
+        elif not d["reinsertion"] and self.surface() < d["drain_min_height"] and self.status == "running":
+            self.status = "drained"
         elif self.t >= d["max_time"] and self.status == "running":
             self.status = "time_limit"
         self.wall_s += time.perf_counter() - start
@@ -240,7 +283,7 @@ class Discharge:
         self.next_uid += n
         sp = self.species[ev["particle"]]
         ev["species"] = sp
-        ev["radius"] = np.where(sp == FINE, self.v["r_fine"], self.v["r_coarse"])
+        ev["radius"] = self.radii[ev["particle"]]
         ev["mass"] = self.sim.masses[ev["particle"]]
         self.crossings.append(ev)
         down = ev["direction"] < 0
@@ -263,12 +306,15 @@ class Discharge:
     def _reinsert(self) -> None:
         a = self.sim.internal_arrays()
         z = a["position"][2]
-        slots = np.flatnonzero(z < -self.v["discharge"]["reinsert_depth"])
+        slots = np.flatnonzero((z < -self.v["discharge"]["reinsert_depth"]) & ~self.parked[a["particle"]])
         if slots.size == 0:
             return
         ids = a["particle"][slots].copy()
         radii = a["radius"][slots].copy()
         masses = a["mass"][slots].copy()
+        if not self.v["discharge"]["reinsertion"]:
+            self._park(ids, masses)
+            return
         pos = a["position"].copy()
         pos[:, slots] = 1e30                         # the grains being moved do not block
         rad = a["radius"]
@@ -288,6 +334,28 @@ class Discharge:
         self.sim.move_particles(ids, new)
         self.reinserted += ids.size
         self.reinserted_mass += float(masses.sum())
+
+    def _park(self, ids, masses) -> None:
+        """Park drained grains, immobile, on the next free spots of a lattice below the plate:
+        spacing 2.2 r_max + skin (no pair within the Verlet skin), inside the silo's radius,
+        its top 2 reinsert depths plus 4 r_max below the plate plus the fall of a grain in two
+        chunks at the speed gained from 4 R above the orifice (none reaches it before parking)."""
+        v, sim = self.v, self.sim
+        r_max = float(self.radii.max())
+        a = 2.2 * r_max + sim.skin
+        fall = 2 * v["chunk_steps"] * sim.dt * math.sqrt(2 * v["gravity"] * (4 * v["orifice_radius"]
+                                                                          + 2 * v["discharge"]["reinsert_depth"]))
+        z_top = -(2 * v["discharge"]["reinsert_depth"] + 4 * r_max + fall)
+        g = np.arange(-v["silo_radius"], v["silo_radius"] + a, a)
+        gx, gy = np.meshgrid(g, g)
+        inside = np.hypot(gx, gy) <= v["silo_radius"] - r_max
+        layer = np.column_stack([gx[inside], gy[inside]])
+        k = self.drained + np.arange(ids.size)
+        spots = np.column_stack([layer[k % len(layer)], z_top - a * (k // len(layer))])
+        self.sim.park_particles(ids, spots)
+        self.parked[ids] = True
+        self.drained += ids.size
+        self.drained_mass += float(masses.sum())
 
     def _candidates(self, n, rmax, z_lo, z_hi):
         rho = rmax * np.sqrt(self.rng.random(n))
@@ -339,7 +407,7 @@ class Discharge:
 
     @property
     def in_flight(self) -> tuple[int, float]:
-        """Number and mass [kg] of the grains below the plate not yet reinserted."""
+        """Number and mass [kg] of the grains below the plate not yet reinserted or parked."""
         a = self.sim.internal_arrays()
-        below = a["position"][2] < 0
+        below = (a["position"][2] < 0) & ~self.parked[a["particle"]]
         return int(below.sum()), float(a["mass"][below].sum())

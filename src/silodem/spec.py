@@ -6,6 +6,14 @@ defaults, file and ``key.sub=value`` overrides, rejects unknown keys and bad val
 message naming the key, the value and what is allowed, and derives the particle numbers from
 the fine mass fraction.  Physically dubious but legal choices become warnings (kept in the
 output's metadata).
+
+Contact readings: the paper gives k_n, k_t, gamma_n, gamma_t, mu without saying whether they
+act per contact or per material.  'contact' (default, as LIGGGHTS takes them) uses them in
+every contact.  'yade_series' reads them as material values combined the way YADE (the paper's
+code) does for two bodies: stiffnesses and damping coefficients in series, x1 x2 / (x1 + x2),
+and friction as the smaller of the two; for two grains of one material that halves k and gamma
+(k_n = 1000 N/m, gamma_n = 0.015 N s/m) and keeps mu.  Walls are a material of their own
+(``wall_contact``, default the grains' values) combined with the grains' in the same way.
 """
 from __future__ import annotations
 
@@ -13,11 +21,11 @@ import copy
 import json
 import math
 import pathlib
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import yaml
 
-from .params import MAX_DT_FRACTION, ContactParams, contact_time
+from .params import MAX_DT_FRACTION, TANGENTIAL_CAPS, ContactParams, contact_time
 from .presets import CASES
 
 #: Every key a spec may hold, with its default (None: derived or taken from the case preset).
@@ -32,6 +40,13 @@ DEFAULTS = {
     "n_particles": None,          # total number of grains (or give fill_height)
     "fill_height": None,          # settled fill height [m] used to size n_particles (volume fraction 0.6)
     "contact": {"kn": 2000.0, "kt": 2000.0 * 2 / 7, "gamma_n": 0.03, "gamma_t": 0.02, "mu": 0.55},
+    # particle-wall values (None: the particle value); e.g. wall_contact.mu = 0 for smooth walls
+    "wall_contact": {"kn": None, "kt": None, "gamma_n": None, "gamma_t": None, "mu": None},
+    "contact_reading": "contact",  # 'contact': the values above act in each contact (the
+                                   # paper's numbers as contact values); 'yade_series': they are
+                                   # material values combined as YADE does (module doc)
+    "tangential_cap": "elastic",   # 'elastic' (YADE/LIGGGHTS) or 'total' (the paper's literal law)
+    "polydispersity": 0.0,        # radii uniform in r_species x [1 - p, 1 + p] (0: two sizes)
     "gravity": 9.81,              # [m/s^2]
     "dt_fraction": 0.02,          # dt / t_c of the lightest pair
     "seed": 1,
@@ -41,6 +56,8 @@ DEFAULTS = {
         "ke_threshold": 1.0e-4,           # settled when mean KE per grain < this x m g r (means)
         "max_time": 10.0,                 # [s] simulated settling time before giving up
         "max_impact_overlap": 0.1,        # speed cap while filling: impact overlap / r_fine
+        "protocol": "loose",              # 'loose', or 'dense': settle without friction, then
+                                          # restore it and settle again (silodem.silo doc)
     },
     "discharge": {
         "transient_mass_fraction": 0.1,   # crossed mass (x silo contents) excluded as start-up
@@ -52,6 +69,9 @@ DEFAULTS = {
         "unclog_speed": 0.1,              # [m/s] magnitude of the random unclogging kicks
         "max_clogs": 5,                   # with unclog: give up after this many clogs
         "reinsert_depth": None,           # [m] reinsert below z = -depth (default 5 r_coarse)
+        "reinsertion": True,              # false: the column drains (grains below are parked)
+        "drain_min_height": None,         # [m] without reinsertion: stop when the free surface
+                                          # falls below this (default 4 R, two orifice diameters)
     },
     "probes": {
         "interval": 0.002,                # [s] simulated time between bulk samples
@@ -63,6 +83,10 @@ DEFAULTS = {
 }
 
 SPECIES = ("fine", "coarse")
+CONTACT_KEYS = ("kn", "kt", "gamma_n", "gamma_t", "mu")
+CONTACT_READINGS = ("contact", "yade_series")
+FILL_PROTOCOLS = ("loose", "dense")
+MAX_POLYDISPERSITY = 0.2
 
 
 class SpecError(ValueError):
@@ -168,6 +192,26 @@ def _number(values, key, low=None, high=None, low_open=True, integer=False):
     return node[leaf]
 
 
+def _choice(node, key, allowed, where=""):
+    if node[key] not in allowed:
+        raise SpecError(f"'{where}{key}' = {node[key]!r} is not allowed; allowed: {list(allowed)}")
+
+
+def contact_laws(v: dict) -> tuple[ContactParams, ContactParams]:
+    """(particle-pair law, particle-wall law) of validated spec values, after the contact
+    reading (module doc) and with the spec's tangential cap."""
+    grain = {k: float(v["contact"][k]) for k in CONTACT_KEYS}
+    wall = {k: grain[k] if v["wall_contact"][k] is None else float(v["wall_contact"][k]) for k in CONTACT_KEYS}
+    if v["contact_reading"] == "yade_series":
+        def series(a, b):
+            return a * b / (a + b) if a + b > 0 else 0.0
+
+        wall = {k: series(grain[k], wall[k]) for k in CONTACT_KEYS[:4]} | {"mu": min(grain["mu"], wall["mu"])}
+        grain = {k: series(grain[k], grain[k]) for k in CONTACT_KEYS[:4]} | {"mu": grain["mu"]}
+    cap = v["tangential_cap"]
+    return ContactParams(**grain, tangential_cap=cap), ContactParams(**wall, tangential_cap=cap)
+
+
 def number_fraction(chi_f: float, m_fine: float, m_coarse: float) -> float:
     """Fine number fraction n_f = (chi_f/m_f) / (chi_f/m_f + (1 - chi_f)/m_c)."""
     a, b = chi_f / m_fine, (1.0 - chi_f) / m_coarse
@@ -194,10 +238,15 @@ def _validate(v: dict) -> RunSpec:
         raise SpecError(f"'orifice_radius' = {R} m must be smaller than 'silo_radius' = {RS} m")
     if RS < 2 * rc:
         raise SpecError(f"'silo_radius' = {RS} m is too small for grains of radius {rc} m (needs >= {2 * rc})")
-    for key in ("kn",):
-        _number(v, f"contact.{key}", low=0)
-    for key in ("kt", "gamma_n", "gamma_t", "mu"):
-        _number(v, f"contact.{key}", low=0, low_open=False)
+    for section in ("contact", "wall_contact"):
+        for key in CONTACT_KEYS:
+            if section == "wall_contact" and v[section][key] is None:
+                continue
+            _number(v, f"{section}.{key}", low=0, low_open=key == "kn")
+    _choice(v, "contact_reading", CONTACT_READINGS)
+    _choice(v, "tangential_cap", TANGENTIAL_CAPS)
+    _choice(v["fill"], "protocol", FILL_PROTOCOLS, "fill.")
+    _number(v, "polydispersity", low=0, low_open=False, high=MAX_POLYDISPERSITY)
     _number(v, "gravity", low=0)
     if _number(v, "dt_fraction", low=0) > MAX_DT_FRACTION:
         raise SpecError(f"'dt_fraction' = {v['dt_fraction']} is above the safe limit {MAX_DT_FRACTION} "
@@ -218,6 +267,11 @@ def _validate(v: dict) -> RunSpec:
     _number(v, "discharge.max_clogs", low=0, integer=True)
     if not isinstance(v["discharge"]["unclog"], bool):
         raise SpecError(f"'discharge.unclog' = {v['discharge']['unclog']!r} must be true or false")
+    if not isinstance(v["discharge"]["reinsertion"], bool):
+        raise SpecError(f"'discharge.reinsertion' = {v['discharge']['reinsertion']!r} must be true or false")
+    if v["discharge"]["drain_min_height"] is None:
+        v["discharge"]["drain_min_height"] = 4 * R
+    _number(v, "discharge.drain_min_height", low=0, low_open=False)
     if v["discharge"]["reinsert_depth"] is None:
         v["discharge"]["reinsert_depth"] = 5 * rc
     _number(v, "discharge.reinsert_depth", low=0)
@@ -257,8 +311,8 @@ def _validate(v: dict) -> RunSpec:
     if 0 < chi < 1:
         n_fine = min(max(n_fine, 1), n - 1)
     n_coarse = n - n_fine
-    contact = ContactParams(**v["contact"])
-    m_light = m_f if n_fine > 0 else m_c
+    contact, wall = contact_laws(v)
+    m_light = (m_f if n_fine > 0 else m_c) * (1 - v["polydispersity"]) ** 3
     tc = contact_time(m_light / 2, contact.kn, contact.gamma_n)
     r_e = chi * rf + (1 - chi) * rc
     warnings = []
@@ -274,7 +328,8 @@ def _validate(v: dict) -> RunSpec:
         "fine_number_fraction": n_fine / n, "fine_mass_fraction_actual": n_fine * m_f / (n_fine * m_f + n_coarse * m_c),
         "mass_fine_kg": m_f, "mass_coarse_kg": m_c, "r_e_m": r_e, "R_over_r_e": R / r_e,
         "fill_height_estimate_m": height, "contact_time_lightest_pair_s": tc, "dt_s": v["dt_fraction"] * tc,
-        "contact_time_coarse_wall_s": contact_time(m_c, contact.kn, contact.gamma_n),
+        "contact_time_coarse_wall_s": contact_time(m_c, wall.kn, wall.gamma_n),
+        "contact_pair": asdict(contact), "contact_wall": asdict(wall),
         "total_mass_kg": n_fine * m_f + n_coarse * m_c,
     }
     return RunSpec(values=v, derived=derived, warnings=tuple(warnings))

@@ -63,8 +63,9 @@ class System:
     """Spheres, walls, the contact law and the time step: one DEM simulation.
 
     positions (N, 3) [m]; radii (N,) [m]; densities (N,) or scalar [kg/m^3]; velocities and
-    angular_velocities (N, 3) [m/s, rad/s], default 0; contact: ContactParams; walls: Plane,
-    Cylinder, OrificePlate; gravity [m/s^2]; dt [s] or, if None, dt_fraction times the shortest
+    angular_velocities (N, 3) [m/s, rad/s], default 0; contact: ContactParams of particle
+    pairs; wall_contact: ContactParams of particle-wall contacts (None: the same as contact);
+    walls: Plane, Cylinder, OrificePlate; gravity [m/s^2]; dt [s] or, if None, dt_fraction times the shortest
     contact time (lightest pair, reduced mass; the particle's mass against walls); skin [m] of
     the Verlet list (default 0.2 x smallest radius); crossing_plane_z [m]: heights whose
     crossings are logged (None: none); refeed_below, refeed_shift [m]: a particle that falls
@@ -74,6 +75,7 @@ class System:
 
     def __init__(self, positions, radii, densities, velocities=None, angular_velocities=None,
                  contact: ContactParams = PAPER_CONTACT, walls=(), gravity=(0.0, 0.0, -9.81),
+                 wall_contact: ContactParams | None = None,
                  dt=None, dt_fraction=0.02, skin=None, crossing_plane_z=None,
                  refeed_below=None, refeed_shift=0.0):
         pos = np.array(positions, dtype=np.float64)
@@ -90,12 +92,15 @@ class System:
         vel = _vectors("velocities", np.zeros((n, 3)) if velocities is None else velocities, n)
         omg = _vectors("angular_velocities",
                        np.zeros((n, 3)) if angular_velocities is None else angular_velocities, n)
-        if not isinstance(contact, ContactParams):
-            raise TypeError(f"contact must be a silodem.ContactParams, got {type(contact).__name__}")
+        wall_contact = contact if wall_contact is None else wall_contact
+        for name, law in (("contact", contact), ("wall_contact", wall_contact)):
+            if not isinstance(law, ContactParams):
+                raise TypeError(f"{name} must be a silodem.ContactParams, got {type(law).__name__}")
         g = np.array(gravity, dtype=np.float64)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
             raise ValueError(f"gravity must be a finite 3-vector in m/s^2, got {gravity!r}")
         self.contact = contact
+        self.wall_contact = wall_contact
         self.gravity = g
         mass = 4.0 / 3.0 * math.pi * rad**3 * rho
         self.min_contact_time = self._min_contact_time(mass)
@@ -148,14 +153,31 @@ class System:
         for wall in walls:
             self.add_wall(wall)
 
+    def set_contact(self, contact: ContactParams | None = None, wall_contact: ContactParams | None = None) -> None:
+        """Replace the contact law of particle pairs and/or of walls (None: keep), for example
+        to settle a packing without friction; the time step must stay below its safe limit
+        for the new stiffnesses.  Contact springs are kept (a law with mu = 0 resets them)."""
+        contact = contact or self.contact
+        wall_contact = wall_contact or self.wall_contact
+        for name, law in (("contact", contact), ("wall_contact", wall_contact)):
+            if not isinstance(law, ContactParams):
+                raise TypeError(f"{name} must be a silodem.ContactParams, got {type(law).__name__}")
+        tc = self._min_contact_time(self._scal[MASS], contact, wall_contact)
+        if self.dt > MAX_DT_FRACTION * tc:
+            raise ValueError(f"the new contact law has t_c = {tc:.4e} s: the time step dt = {self.dt:.4e} s "
+                             f"would exceed its safe limit {MAX_DT_FRACTION} x t_c")
+        self.contact, self.wall_contact = contact, wall_contact
+        self.min_contact_time = tc
+        self._evaluate_forces()
+
     # ------------------------------------------------------------------ validation helpers
-    def _min_contact_time(self, mass):
-        c = self.contact
-        candidates = [float(mass.min())]                      # against a wall
+    def _min_contact_time(self, mass, contact=None, wall_contact=None):
+        c, w = contact or self.contact, wall_contact or self.wall_contact
+        times = [contact_time(float(mass.min()), w.kn, w.gamma_n)]          # against a wall
         if mass.size > 1:
             light = np.sort(mass)[:2]
-            candidates.append(float(light[0] * light[1] / (light[0] + light[1])))
-        return min(contact_time(m, c.kn, c.gamma_n) for m in candidates)
+            times.append(contact_time(float(light[0] * light[1] / (light[0] + light[1])), c.kn, c.gamma_n))
+        return min(times)
 
     def _check_dt(self, dt, dt_fraction):
         tc = self.min_contact_time
@@ -267,8 +289,8 @@ class System:
                     self._hist, self._pf, self._pt, self._pdel, self.contact.as_array(), 0.0)
         particle_forces(self._pos, self._vel, self._omg, self._frc, self._trq, self._scal,
                         self._start, self._rstart, self._rpair, self._pf, self._pt, self._pdel,
-                        self._wstart, self._wslot, self._wtype, self._wpar, self._whist, self._wdel, self.contact.as_array(),
-                        self.gravity, 0.0, 0.0)
+                        self._wstart, self._wslot, self._wtype, self._wpar, self._whist, self._wdel,
+                        self.wall_contact.as_array(), self.gravity, 0.0, 0.0)
 
     def step(self, n: int = 1) -> None:
         """Advance ``n`` time steps of ``dt``."""
@@ -280,7 +302,8 @@ class System:
                       self._trq, self._scal, self._ids, self._xref, self._zprev,
                       self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
                       self._pf, self._pt, self._pdel, self._wstart, self._wslot, self._wtype,
-                      self._wpar, self._whist, self._wdel, self.contact.as_array(), self.gravity, self.skin,
+                      self._wpar, self._whist, self._wdel, self.contact.as_array(),
+                      self.wall_contact.as_array(), self.gravity, self.skin,
                       self._cell_size, self.crossing_plane_z, self.refeed_below,
                       self.refeed_shift, self._ev_f, self._ev_i, self._nev)
         (done, nreb, lost, self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
@@ -314,6 +337,23 @@ class System:
         self._trq[:, k] = 0.0
         self._rebuild()
         self.rebuilds += 1
+
+    def park_particles(self, indices, positions) -> None:
+        """Put particles ``indices`` at ``positions`` (K, 3) [m] at rest and make them immobile
+        for good (zero inverse mass and inertia: forces no longer move them), e.g. grains
+        drained from a silo that are not reinserted.  The caller picks spots where no other
+        grain comes within reach."""
+        self.move_particles(indices, positions)
+        slot = np.empty(self.n_particles, dtype=np.int64)
+        slot[self._ids] = np.arange(self.n_particles)
+        k = slot[np.asarray(indices, dtype=np.int64).reshape(-1)]
+        self._scal[INV_MASS, k] = 0.0
+        self._scal[INV_INERTIA, k] = 0.0
+
+    @property
+    def immobile(self) -> np.ndarray:
+        """True (N,) for the particles made immobile by park_particles."""
+        return self._user_order(self._scal[INV_MASS] == 0.0)
 
     def add_velocities(self, indices, dv) -> None:
         """Add velocity changes dv (K, 3) [m/s] to particles ``indices`` (a kick)."""
@@ -392,7 +432,8 @@ class System:
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy [J]."""
         m = self._scal[MASS]
-        inertia = 1.0 / self._scal[INV_INERTIA]
+        inv = self._scal[INV_INERTIA]
+        inertia = np.divide(1.0, inv, out=0.4 * m * self._scal[RADIUS] ** 2, where=inv > 0)   # parked: I
         return float(0.5 * np.sum(m * np.sum(self._vel**2, axis=0))
                      + 0.5 * np.sum(inertia * np.sum(self._omg**2, axis=0)))
 

@@ -23,7 +23,7 @@ from .datasets import inside_coarse_free_edge
 MIN_ANNULUS_CROSSINGS = 20
 
 
-def _profile_fit(ds_run, inside_edge, species="all"):
+def profile_fit(ds_run, inside_edge, species="all"):
     """(velocity fit, volume-fraction fit) of one run's profiles, or (None, None).
 
     phi(r) is fitted over the annuli where ``inside_edge`` (datasets.inside_coarse_free_edge):
@@ -47,7 +47,10 @@ def _profile_fit(ds_run, inside_edge, species="all"):
     return vfit, pfit
 
 
-def _weighted_mean(values, errors):
+def weighted_mean(values, errors):
+    """(mean, error, n) of the finite values with errors > 0, weighted by 1/error^2; the error
+    is the larger of the formal one and the scatter std/sqrt(n) (the averaging rule over seeds
+    and runs of every constant)."""
     v, e = np.asarray(values, float), np.asarray(errors, float)
     ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
     if not ok.any():
@@ -74,7 +77,7 @@ def fit_all(datasets: dict, g: float = models.G):
                     if not np.isfinite(float(run.W)):
                         continue
                     inside = inside_coarse_free_edge(ds, run.r_center.values, float(chi), float(R))
-                    vfit, pfit = _profile_fit(run, inside)
+                    vfit, pfit = profile_fit(run, inside)
                     row = dict(case=case, chi_f=float(chi), R=float(R), seed=int(seed),
                                W=float(run.W), W_err=float(run.W_err), r_e=float(run.r_e),
                                R_prime=float(run.R_prime), rho=float(run.rho), phi_B=float(run.phi_B),
@@ -89,7 +92,7 @@ def fit_all(datasets: dict, g: float = models.G):
                         out["Omega"][i, j, k], err["Omega"][i, j, k] = om, om_err
                         row["Omega"], row["Omega_err"] = om, om_err
                     for sp in ("fine", "coarse"):
-                        sv, _ = _profile_fit(run, inside, sp)
+                        sv, _ = profile_fit(run, inside, sp)
                         if sv is not None:
                             for n in ("a", "gamma"):
                                 out[f"{n}_{sp}"][i, j, k], err[f"{n}_{sp}"][i, j, k] = sv.value(n), sv.error(n)
@@ -143,14 +146,14 @@ def fit_all(datasets: dict, g: float = models.G):
                                  ("gamma", "gamma", None, "gamma of V_c = sqrt(2 g gamma R)"),
                                  ("Omega", "Omega", None, "Omega = sqrt(2 gamma)/((2 + nu)/(2 nu) + 1)")):
         if col in per_run:
-            m, e, n = _weighted_mean(per_run[col], per_run[col + "_err"])
+            m, e, n = weighted_mean(per_run[col], per_run[col + "_err"])
             put(name, m, e, n, "1", desc + " (weighted mean over runs)", pub)
     for case in datasets:
         sub = per_run[per_run.case == case]
         for chi in sorted(sub.chi_f.unique()):
             s = sub[sub.chi_f == chi]
             tag = f"{case}_chi{chi:g}"
-            m, e, n = _weighted_mean(s.phi_B, s.phi_B_err)
+            m, e, n = weighted_mean(s.phi_B, s.phi_B_err)
             put(f"phi_B_probe_{tag}", m, e, n, "1", f"bulk volume fraction from the slab probe, case {case}, chi_f = {chi:g}")
             sb = s[np.isfinite(s.v_S) & (s.v_S > 0)]
             if len(sb) >= 2:

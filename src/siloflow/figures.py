@@ -36,7 +36,7 @@ from . import fits, models
 from .datasets import inside_coarse_free_edge
 from .models import G
 
-__all__ = ["chi_style", "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8"]
+__all__ = ["chi_style", "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "sensitivity"]
 
 #: Okabe-Ito colours (yellow replaced by grey, which is hard to see on white) and one marker
 #: per chi_f.  Case A: 0, 0.25, 0.5, 0.75, 1; case B: 0, 0.02, 0.06, 0.16, 1.  Pure coarse
@@ -946,4 +946,42 @@ def fig8(per_run, constants):
     ax.set_ylabel(r"$W / (\rho\sqrt{g}\, r_e^{5/2})$")
     _runs_legend(ax, chis, cases, extra)
     fig.suptitle(f"Fig. 8: collapsed flow rate, Eq. 8 and Beverloo, {SIM}")
+    return fig
+
+
+# ------------------------------------------------------------------- sensitivity study
+@_figure_function
+def sensitivity(ds):
+    """What moves the flow rate (siloflow.sensitivity.level_table): one panel per quantity,
+    the relative change level / base - 1 [%] of every factor's levels with its error bar
+    (seed means), rows sorted by the size of the change of W (largest at the top); filled
+    markers where the change exceeds two standard errors."""
+    from .sensitivity import QUANTITIES, significant
+
+    rows = np.arange(1, ds.sizes["level"])
+    order = rows[np.argsort(-np.nan_to_num(np.abs(ds.W_rel.values[rows]), nan=-1.0), kind="stable")][::-1]
+    labels = [f"{ds.factor_label.values[i]}: {ds.level_value.values[i]} (base {ds.base_value.values[i]})"
+              for i in order]
+    fig = _new_figure(17, 0.42 * len(order) + 3.0)
+    axes = fig.subplots(2, 4, sharey=True)
+    y = np.arange(len(order))
+    for ax, (q, (label, _)) in zip(axes.flat, QUANTITIES.items()):
+        rel, err = 100 * ds[q + "_rel"].values[order], 100 * ds[q + "_rel_err"].values[order]
+        sig = significant(ds, q)[order]
+        ok = np.isfinite(rel)
+        ax.axvline(0.0, color="0.5", lw=1)
+        for filled in (True, False):
+            sel = ok & (sig == filled)
+            ax.errorbar(rel[sel], y[sel], xerr=_clean_err(err[sel]), linestyle="none", marker="o",
+                        color="#0072B2", markerfacecolor="#0072B2" if filled else "white", markeredgewidth=1.3)
+        if not ok.any():
+            _no_data(ax)
+        base, base_err = float(ds[q].values[0]), float(ds[q + "_err"].values[0])
+        ax.set_title(f"{label}\nbase {_pm(base, base_err)}", fontsize=11)
+        ax.set_xlabel("change against the base [%]")
+        ax.set_yticks(y, labels)
+        ax.grid(axis="x", color="0.9")
+    w8, w8e = float(ds.W_over_eq8.values[0]), float(ds.W_over_eq8_err.values[0])
+    fig.suptitle(f"{SIM}: one factor at a time around the base point; base W / Eq. 8 (paper's constants) = "
+                 f"{_pm(w8, w8e)}; filled: change > 2 standard errors")
     return fig

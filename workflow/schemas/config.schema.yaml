@@ -94,4 +94,7 @@ properties:
       simulate_runtime_min: {type: integer, minimum: 1}
       simulate_mem_mb: {type: integer, minimum: 100}
     required: [simulate_runtime_min, simulate_mem_mb]
+  sensitivity_config:
+    type: string
+    description: the sensitivity study's own config file (default config/sensitivity.yaml)
 required: [campaign, seeds, threads_per_simulation, run, analysis, engine, resources]

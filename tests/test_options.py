@@ -1,0 +1,213 @@
+"""Engine and protocol options of the sensitivity study (silodem.contact, silodem.spec,
+silodem.silo): the tangential cap, wall contact parameters, the YADE reading of the paper's
+parameters, the dense fill, discharge without reinsertion, polydispersity.  Each against an
+analytic result or a conservation law; defaults leave results unchanged."""
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from silodem import ContactParams, Plane, System, runner
+from silodem.contact import contact_force
+from silodem.impact import simulate_impact
+from silodem.silo import make_fill
+from silodem.spec import SpecError, contact_laws, load_spec
+
+R1, RHO, G = 1.0e-3, 2400.0, 9.81
+M1 = 4.0 / 3.0 * math.pi * R1**3 * RHO
+
+
+# ---------------------------------------------------------------- tangential cap
+@pytest.mark.parametrize("angle_deg", [75.0, 78.0, 80.0])
+def test_total_cap_follows_the_rigid_body_sliding_impact(angle_deg):
+    """A glass fine sphere hits a wall at 75-80 degrees from the normal with the paper's law:
+    7/2 mu (1 + e) < tan(angle), so it slides for the whole contact and the rigid-body result
+    is v_t' = v_t - mu (1 + e) v_n, with e its own normal restitution.  With the total cap
+    (|F_t| = mu F_n throughout) the tangential impulse is mu times the normal one at every step:
+    within 1 % (the issue's bound; measured to rounding).  The elastic cap adds the tangential
+    dashpot while the spring builds up (|F_t| > mu F_n at the start of the contact): its
+    tangential impulse is larger, v_t' 1.6-3.6 % below the rigid-body value here."""
+    v = 0.5
+    vn, vt = v * math.cos(math.radians(angle_deg)), v * math.sin(math.radians(angle_deg))
+    out = {}
+    for cap in ("total", "elastic"):
+        c = ContactParams(tangential_cap=cap)
+        res = simulate_impact([R1], RHO, [[vt, 0, -vn]], contact=c)
+        e = res.velocities[0, 2] / vn
+        assert 3.5 * c.mu * (1 + e) < math.tan(math.radians(angle_deg))       # gross sliding
+        out[cap] = res.velocities[0, 0] / (vt - c.mu * (1 + e) * vn) - 1
+    assert abs(out["total"]) < 0.01
+    assert -0.05 < out["elastic"] < -0.01
+
+
+def test_total_cap_bounds_the_force_and_agrees_with_the_elastic_cap_while_sticking():
+    """Random contact states: with the total cap |F_t| <= mu F_n always; wherever the trial
+    force k_t s + gamma_t v_t is below mu F_n, both caps give the same force and spring
+    (bitwise), and so does the elastic spring force k_t s; wherever the elastic cap slides,
+    its |F_t| = mu F_n too."""
+    rng = np.random.default_rng(7)
+    kn, kt, gn, gt, mu = 2000.0, 2000.0 * 2 / 7, 0.03, 0.02, 0.55
+    n_stick = 0
+    for _ in range(2000):
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        delta = rng.uniform(0, 1e-4)
+        vc = rng.normal(scale=0.1, size=3)
+        s = rng.normal(scale=3e-5, size=3)
+        args = (*n, delta, *vc, *s, kn, kt, gn, gt, mu)
+        tot = np.array(contact_force(*args, 1.0, 1e-6))
+        ela = np.array(contact_force(*args, 0.0, 1e-6))
+        fn = tot[0]
+        assert np.linalg.norm(tot[1:4]) <= mu * fn * (1 + 1e-12) + 1e-300
+        spring = -kt * np.array(contact_force(*(*n, delta, *vc, *s, kn, kt, gn, gt, 1e9), 0.0, 1e-6)[4:])
+        trial = spring - gt * (vc - (vc @ n) * n)
+        if max(np.linalg.norm(trial), np.linalg.norm(spring)) < 0.999 * mu * fn:
+            n_stick += 1
+            np.testing.assert_array_equal(tot, ela)
+        if fn > 0 and np.linalg.norm(-kt * np.array(ela[4:])) >= mu * fn * (1 - 1e-12):
+            assert np.linalg.norm(ela[1:4]) == pytest.approx(mu * fn, rel=1e-9)
+    assert n_stick > 100                       # both branches were exercised
+
+
+# ---------------------------------------------------------------- wall contact parameters
+def sliding_on_floor(wall_mu, u0=0.1):
+    stiff = ContactParams(kn=2.0e5, kt=2.0e5 * 2 / 7, gamma_n=0.03, gamma_t=0.02, mu=0.55)
+    z = R1 - M1 * G / stiff.kn
+    return System([[0, 0, z]], [R1], [RHO], velocities=[[u0, 0, 0]], contact=stiff,
+                  wall_contact=ContactParams(kn=2.0e5, kt=2.0e5 * 2 / 7, gamma_n=0.03, gamma_t=0.02, mu=wall_mu),
+                  walls=[Plane((0, 0, 0), (0, 0, 1))])
+
+
+def test_wall_friction_sets_the_slide_to_roll_time():
+    """A sphere launched sliding on a floor decelerates at mu_w g (the wall's friction, not the
+    grains' 0.55) and rolls from t_s = 2 u0 / (7 mu_w g); with mu_w = 0 it slides on at u0
+    without spinning."""
+    u0, mu_w = 0.1, 0.2
+    sim = sliding_on_floor(mu_w, u0)
+    ts = 2 * u0 / (7 * mu_w * G)
+    sim.step(int(round(0.5 * ts / sim.dt)))
+    assert sim.velocities[0, 0] == pytest.approx(u0 - mu_w * G * sim.time, rel=1e-3)
+    sim.step(int(round(ts / sim.dt)))
+    assert sim.velocities[0, 0] == pytest.approx(5 / 7 * u0, rel=3e-3)
+    smooth = sliding_on_floor(0.0, u0)
+    smooth.step(2000)
+    assert smooth.velocities[0, 0] == u0
+    assert np.all(smooth.angular_velocities == 0)
+
+
+def test_contact_laws_of_the_spec_readings():
+    """'contact': the spec's values act per contact, walls take them unless given.
+    'yade_series': material values combined as YADE does, x1 x2 / (x1 + x2) and min(mu):
+    the paper's k_n = 2000 N/m, gamma_n = 0.03 N s/m give 1000 N/m and 0.015 N s/m between
+    grains; a wall of k_n = 6000 N/m and mu_w = 0.3 gives 1500 N/m and 0.3 against it."""
+    pair, wall = contact_laws(load_spec({"n_particles": 5000, "wall_contact": {"mu": 0.0}}).values)
+    assert pair == ContactParams() and wall == ContactParams(mu=0.0)
+    spec = load_spec({"n_particles": 5000, "contact_reading": "yade_series", "wall_contact": {"kn": 6000.0, "mu": 0.3}})
+    pair, wall = contact_laws(spec.values)
+    assert (pair.kn, pair.kt, pair.gamma_n, pair.gamma_t, pair.mu) == pytest.approx((1000.0, 2000 / 7, 0.015, 0.01, 0.55))
+    assert (wall.kn, wall.mu) == pytest.approx((1500.0, 0.3))
+    assert wall.gamma_n == pytest.approx(0.015)
+    # the halved stiffness lengthens the contact time, so the spec's time step grows by sqrt(2)
+    base = load_spec({"n_particles": 5000})
+    yade = load_spec({"n_particles": 5000, "contact_reading": "yade_series"})
+    ratio = yade.derived["dt_s"] / base.derived["dt_s"]
+    assert 1.40 < ratio < 1.43          # sqrt(2) = 1.414 up to the damping term of t_c
+    assert load_spec({"n_particles": 5000, "tangential_cap": "total"}).derived["contact_pair"]["tangential_cap"] == "total"
+
+
+@pytest.mark.parametrize("bad, words", [
+    ({"contact_reading": "series"}, "'contact_reading'"),
+    ({"tangential_cap": "both"}, "'tangential_cap'"),
+    ({"fill": {"protocol": "tapped"}}, "'fill.protocol'"),
+    ({"polydispersity": 0.3}, "'polydispersity'"),
+    ({"wall_contact": {"mu": -0.1}}, "'wall_contact.mu'"),
+    ({"wall_contact": {"kn": 0.0}}, "'wall_contact.kn'"),
+    ({"discharge": {"reinsertion": "no"}}, "'discharge.reinsertion'"),
+    ({"discharge": {"drain_min_height": -1.0}}, "'discharge.drain_min_height'"),
+])
+def test_bad_option_values_are_refused_by_name(bad, words):
+    with pytest.raises(SpecError, match=words):
+        load_spec({"n_particles": 5000, **bad})
+
+
+def test_set_contact_refuses_a_law_too_stiff_for_the_time_step():
+    sim = System([[0, 0, 0.01], [0, 0, 0.02]], [R1, R1], [RHO], dt_fraction=0.05)
+    with pytest.raises(ValueError, match="safe limit"):
+        sim.set_contact(ContactParams(kn=2000.0 * 16))
+    sim.set_contact(ContactParams(mu=0.0))
+    assert sim.contact.mu == 0.0 and sim.wall_contact.mu == 0.55
+
+
+# ---------------------------------------------------------------- fills
+SMALL_FILL = {"case": "A", "chi_f": 0.5, "orifice_radius": 0.006, "silo_radius": 0.013, "fill_height": 0.02, "seed": 2}
+
+
+@pytest.fixture(scope="module")
+def fills():
+    return {p: make_fill(load_spec({**SMALL_FILL, "fill": {"protocol": p}})) for p in ("loose", "dense")}
+
+
+def test_dense_fill_packs_closer_and_keeps_the_friction(fills):
+    """Settling without friction packs a glass mixture closer than the loose protocol (the
+    probe slab of this small, 26 mm wide silo: 0.58 loose, above 0.61 dense, measured); the
+    fill ends at rest with the spec's friction back on, and the grain count and species are
+    those of the spec."""
+    loose, dense = fills["loose"], fills["dense"]
+    assert dense.bulk_volume_fraction >= 0.61
+    assert dense.bulk_volume_fraction > loose.bulk_volume_fraction + 0.02
+    assert dense.system.contact.mu == 0.55 and dense.system.wall_contact.mu == 0.55
+    spec = load_spec({**SMALL_FILL, "fill": {"protocol": "dense"}})
+    assert dense.system.n_particles == spec.derived["n_particles"]
+    assert int(np.sum(dense.species == 0)) == spec.derived["n_fine"]
+    sim = dense.system
+    ke_limit = spec["fill"]["ke_threshold"] * sim.masses.mean() * G * sim.radii.mean()
+    assert sim.kinetic_energy() / sim.n_particles < ke_limit            # at rest (the fill's own criterion)
+    assert dense.height < loose.height                                    # same grains, denser
+
+
+def test_polydisperse_fill_and_crossing_log(tmp_path):
+    """Radii uniform within +-5 % of each species' radius (both ends reached, mean at the
+    nominal value), and every logged crossing carries its grain's own radius and mass."""
+    spec = load_spec({**SMALL_FILL, "polydispersity": 0.05, "orifice_radius": 0.005,
+                      "discharge": {"steady_crossings": 150, "transient_mass_fraction": 0.02}})
+    out, fill_path = tmp_path / "poly.nc", tmp_path / "poly.fill"
+    f = runner.fill(spec, fill_path)
+    runner.run(spec, out, fill_path=fill_path)
+    with xr.open_dataset(out) as ds:
+        r, m, sp = ds.radius.values, ds.mass.values, ds.species.values
+        assert ds.attrs["status"] == "completed"
+    for s, nominal in ((0, 1.0e-3), (1, 1.5e-3)):
+        rs = r[sp == s]
+        assert rs.min() >= 0.95 * nominal * (1 - 1e-12) and rs.max() <= 1.05 * nominal * (1 + 1e-12)
+        assert rs.max() - rs.min() > 0.05 * nominal                     # really spread
+    np.testing.assert_allclose(m, 4 / 3 * math.pi * r**3 * RHO, rtol=1e-12)
+    radii = f.system.radii
+    for s, nominal in ((0, 1.0e-3), (1, 1.5e-3)):
+        rs = radii[f.species == s]
+        assert rs.mean() == pytest.approx(nominal, rel=0.01)            # uniform: 0.05/sqrt(3 n) < 0.2 %
+
+
+# ---------------------------------------------------------------- draining column
+def test_discharge_without_reinsertion_drains_and_conserves_mass(tmp_path):
+    """With reinsertion off, every grain that falls below the plate is parked immobile out of
+    reach: none is reinserted, the net crossed mass equals the parked plus the in-flight mass,
+    the free surface falls as the mass leaves (pi R_S^2 phi_fill rho dh = dm), and the run
+    stops once the surface is below drain_min_height."""
+    spec = load_spec({**SMALL_FILL, "orifice_radius": 0.005, "fill_height": 0.03,
+                      "discharge": {"reinsertion": False, "steady_crossings": 100000, "transient_mass_fraction": 0.02,
+                                    "drain_min_height": 0.015}})
+    out = tmp_path / "drain.nc"
+    runner.run(spec, out)
+    with xr.open_dataset(out) as ds:
+        a = ds.attrs
+        assert a["status"] == "drained" and a["reinserted"] == 0 and a["drained"] > 0
+        signed = np.where(ds.direction.values < 0, ds.mass.values, -ds.mass.values).sum()
+        assert signed == pytest.approx(a["drained_mass_kg"] + a["in_flight_mass_kg"], rel=1e-12)
+        h = ds.surface_height.values
+        assert a["surface_height_end_m"] < 0.015 < h[0]
+        assert a["surface_height_end_m"] > 0.015 - 2 * 1.5e-3      # stopped within a chunk of crossing it
+        # surface drop against the mass that left (fill-equivalent height, so exact up to in-flight grains)
+        drop = (h[0] - h[-1]) * math.pi * spec["silo_radius"] ** 2 * a["fill_volume_fraction"] * RHO
+        assert drop == pytest.approx(signed, rel=0.05)
+    assert np.all(np.diff(h[::10]) <= 1e-4)          # the column only falls (within a grain's jitter)

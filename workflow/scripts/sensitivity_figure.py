@@ -1,0 +1,7 @@
+"""Snakemake adapter: the sensitivity figure from the per-level dataset."""
+import xarray as xr
+
+from siloflow import figures
+
+with xr.open_dataset(snakemake.input.dataset) as ds:
+    figures.sensitivity(snakemake.output.pdf, ds.load())

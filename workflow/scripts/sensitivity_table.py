@@ -1,0 +1,17 @@
+"""Snakemake adapter: the sensitivity runs -> per-level dataset (netCDF) and tables (CSV)."""
+import logging
+
+from silodem.provenance import provenance, write_csv_atomic
+from siloflow import sensitivity
+from siloflow.io import write_netcdf
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+runs = [dict(r, path=p) for r, p in zip(snakemake.params.runs, snakemake.input.runs)]
+a = snakemake.params.analysis
+ds = sensitivity.level_table(runs, snakemake.params.factors, a["annulus_width_over_r_fine"], a["blocks"])
+study = {"factors": snakemake.params.factors, "analysis": a}
+ds.attrs.update({f"analysis_{k}": str(v) for k, v in provenance(study).items()})
+logging.info("%s", ds)
+write_netcdf(ds, snakemake.output.dataset)
+write_csv_atomic(sensitivity.level_frame(ds), snakemake.output.table, study)
+write_csv_atomic(sensitivity.run_frame(ds), snakemake.output.per_run, study)
