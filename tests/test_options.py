@@ -211,3 +211,8 @@ def test_discharge_without_reinsertion_drains_and_conserves_mass(tmp_path):
         drop = (h[0] - h[-1]) * math.pi * spec["silo_radius"] ** 2 * a["fill_volume_fraction"] * RHO
         assert drop == pytest.approx(signed, rel=0.05)
     assert np.all(np.diff(h[::10]) <= 1e-4)          # the column only falls (within a grain's jitter)
+
+
+def test_unknown_tangential_cap_is_refused_by_the_engine():
+    with pytest.raises(ValueError, match=r"tangential_cap='both': allowed are \['elastic', 'total'\]"):
+        ContactParams(tangential_cap="both")

@@ -1,0 +1,109 @@
+"""The sensitivity study: its run table (silodem.campaign.sensitivity_table), the workflow
+target on a tiny config end to end, and the per-level analysis (siloflow.sensitivity)."""
+import copy
+import math
+import pathlib
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from silodem.campaign import sensitivity_table
+from silodem.spec import load_spec
+from silodem.summary import flow_rate
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+TINY = yaml.safe_load((ROOT / "config/sensitivity_ci.yaml").read_text())
+
+
+def test_shipped_study_is_the_issue_s_one_factor_scan():
+    """config/sensitivity.yaml: case A, chi_f = 0.5, R' = 10, two seeds; every level a valid
+    spec differing from the base in its own factor only; fill heights 0.65-3 silo diameters,
+    R_S / R from 2.16 to 5, and every other factor of the study present."""
+    study = yaml.safe_load((ROOT / "config/sensitivity.yaml").read_text())
+    rows = sensitivity_table(study)
+    base = load_spec(next(r["spec"] for r in rows if r["factor"] == "base"))
+    assert base["case"] == "A" and base["chi_f"] == 0.5
+    assert base.derived["R_over_r_e"] == pytest.approx(10.0)
+    assert len(study["seeds"]) >= 2
+    assert set(study["factors"]) == {"fill_height", "silo_width", "fill_protocol", "reinsertion", "friction",
+                                     "wall_friction", "restitution", "tangential_cap", "contact_reading",
+                                     "time_step", "polydispersity"}
+    heights, widths = [], []
+    for r in rows:
+        spec = load_spec(r["spec"])
+        if r["factor"] in ("base", "fill_height", "silo_width"):
+            heights.append(spec.derived["fill_height_estimate_m"] / (2 * spec["silo_radius"]))
+            widths.append(spec["silo_radius"] / spec["orifice_radius"])
+    assert min(heights) == pytest.approx(0.65, rel=0.01) and max(heights) >= 3.0
+    assert min(widths) <= 2.2 and max(widths) >= 5.0
+
+
+def test_sensitivity_table_shares_fills_and_names_bad_levels():
+    """One run per (level, seed), named factor-level_sSEED; a level that changes only the
+    discharge (reinsertion) shares the base's fill; a level equal to the base point or with a
+    bad value fails naming the factor and level."""
+    rows = sensitivity_table(TINY)
+    names = {r["name"] for r in rows}
+    assert names == {f"{n}_s{s}" for n in ("base", "reinsertion-off", "friction-0.3") for s in (1, 2)}
+    fills = {r["name"]: r["fill"] for r in rows}
+    assert fills["reinsertion-off_s1"] == "base_s1" and fills["friction-0.3_s2"] == "friction-0.3_s2"
+    same = copy.deepcopy(TINY)
+    same["factors"]["friction"]["levels"]["0.55"] = {"contact": {"mu": 0.55}}
+    with pytest.raises(ValueError, match="factor 'friction', level '0.55': the same run as the base"):
+        sensitivity_table(same)
+    bad = copy.deepcopy(TINY)
+    bad["factors"]["friction"]["levels"]["-1"] = {"contact": {"mu": -1.0}}
+    with pytest.raises(ValueError, match=r"factor 'friction', level '-1': 'contact.mu' = -1.0 must be >= 0"):
+        sensitivity_table(bad)
+
+
+def test_dry_run_plans_the_shipped_study(tmp_path):
+    work = tmp_path / "wf"
+    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    res = subprocess.run(["snakemake", "-n", "--cores", "2", "sensitivity"], cwd=work, capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr + res.stdout
+    n_runs = len(sensitivity_table(yaml.safe_load((ROOT / "config/sensitivity.yaml").read_text())))
+    stats = {line.split()[0]: line.split()[1] for line in res.stdout.splitlines() if line.startswith("sensitivity")}
+    assert int(stats["sensitivity_run"]) == n_runs and int(stats["sensitivity_fill"]) == n_runs - 2
+
+
+def test_tiny_study_end_to_end(tmp_path):
+    """`snakemake sensitivity` with config/sensitivity_ci.yaml on a fresh copy: the dataset,
+    tables and figure are made; per-run W equals the run file's own flow rate; the base's
+    relative change is 0 and every level's is its seed mean over the base's minus 1; the CSV
+    carries provenance; rebuilding the table does not rerun a simulation."""
+    work = tmp_path / "wf"
+    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    cmd = ["snakemake", "--cores", "2", "sensitivity", "--config", "sensitivity_config=config/sensitivity_ci.yaml"]
+    res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1500)
+    assert res.returncode == 0, res.stderr[-5000:]
+    out = work / TINY["results_dir"]
+    with xr.open_dataset(out / "sensitivity.nc") as ds:
+        ds = ds.load()
+    assert list(ds.level.values) == ["base", "reinsertion: off", "friction: 0.3"]
+    assert ds.W_rel.values[0] == 0.0 and ds.W_rel_err.values[0] == 0.0
+    np.testing.assert_allclose(ds.W_rel.values, ds.W.values / ds.W.values[0] - 1, rtol=1e-12)
+    for i, name in enumerate(("base", "reinsertion-off", "friction-0.3")):
+        for j, seed in enumerate(ds.seed.values):
+            with xr.open_dataset(out / "runs" / f"{name}_s{seed}.nc") as run:
+                a = run.attrs
+                sel = (run.direction.values < 0) & (run.crossing_time.values >= a["steady_start_s"])
+                w, _, _ = flow_rate(run.crossing_time.values[sel], run.mass.values[sel],
+                                    a["steady_start_s"], a["steady_end_s"], TINY["analysis"]["blocks"])
+            assert ds.W_run.values[i, j] == pytest.approx(w, rel=1e-12)
+    assert set(ds.status.values[1]) == {"drained"} and set(ds.status.values[0]) == {"completed"}
+    omega = ds.W_run / (ds.W_run * 0 + 2400.0 * math.pi * math.sqrt(9.81) * 0.005**2.5)
+    np.testing.assert_allclose(ds.omega_phi_c_run.values, omega.values, rtol=1e-12)
+    csv = (out / "sensitivity.csv").read_text()
+    assert csv.startswith("# silodem_version") and "git_revision" in csv
+    assert (out / "sensitivity.png").stat().st_size > 20_000 and (out / "sensitivity.pdf").stat().st_size > 5_000
+    runs = sorted((out / "runs").glob("*.nc"))
+    stamps = [p.stat().st_mtime_ns for p in runs]
+    res = subprocess.run(cmd + ["-R", "sensitivity_table"], cwd=work, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert [p.stat().st_mtime_ns for p in runs] == stamps
