@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 import silodem
-from silodem.forces import RADIUS, pair_forces, particle_forces
+from silodem.forces import RADIUS, all_pair_forces, particle_forces
 from silodem.integrator import kick_drift, scan
 from silodem.neighbours import rebuild
 
@@ -54,7 +54,7 @@ def profile(sim, steps):
             s._pdel = np.empty(npair)
             nreb += 1
         t3 = clock()
-        pair_forces(s._pi, s._pj, s._pos, s._vel, s._omg, s._scal[RADIUS], s._hist, s._pf,
+        all_pair_forces(s._pi, s._pj, s._pos, s._vel, s._omg, s._scal[RADIUS], s._hist, s._pf,
                     s._pt, s._pdel, par, s.dt)
         t4 = clock()
         particle_forces(s._pos, s._vel, s._omg, s._frc, s._trq, s._scal, s._start, s._rstart,

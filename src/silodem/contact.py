@@ -21,6 +21,83 @@ from ._jit import inline_kernel
 
 
 @inline_kernel
+def _spring(nx, ny, nz, vcx, vcy, vcz, sx, sy, sz, kn, delta, gn, dt_spring):
+    """Normal force magnitude, tangential velocity and the spring rotated into the tangent
+    plane (keeping its length) and incremented by v_t dt_spring."""
+    vn = vcx * nx + vcy * ny + vcz * nz          # rate of overlap growth
+    fn = kn * delta + gn * vn
+    fn = fn if fn > 0.0 else 0.0
+    vtx = vcx - vn * nx
+    vty = vcy - vn * ny
+    vtz = vcz - vn * nz
+    s2 = sx * sx + sy * sy + sz * sz
+    sn = sx * nx + sy * ny + sz * nz
+    px = sx - sn * nx
+    py = sy - sn * ny
+    pz = sz - sn * nz
+    p2 = px * px + py * py + pz * pz
+    scale = math.sqrt(s2 / p2) if p2 > 0.0 else 0.0
+    return (fn, vtx, vty, vtz, px * scale + vtx * dt_spring, py * scale + vty * dt_spring,
+            pz * scale + vtz * dt_spring)
+
+
+@inline_kernel
+def _elastic_cap(fn, vtx, vty, vtz, sx, sy, sz, kt, gt, mu):
+    """Elastic cap (module doc): (ftx, fty, ftz, sx, sy, sz)."""
+    ftx = -kt * sx
+    fty = -kt * sy
+    ftz = -kt * sz
+    fe2 = ftx * ftx + fty * fty + ftz * ftz
+    fmax = mu * fn
+    sliding = fe2 > fmax * fmax                 # spring reset to the Coulomb limit, no dashpot
+    ratio = fmax / math.sqrt(fe2) if sliding else 1.0
+    # no normal force or no friction: no tangential force, spring reset
+    ratio = ratio if fmax != 0.0 else 0.0
+    damping = gt if (fmax != 0.0 and not sliding) else 0.0
+    return (ftx * ratio - damping * vtx, fty * ratio - damping * vty, ftz * ratio - damping * vtz,
+            sx * ratio, sy * ratio, sz * ratio)
+
+
+@inline_kernel
+def _total_cap(fn, vtx, vty, vtz, sx, sy, sz, kt, gt, mu):
+    """Total cap (module doc): (ftx, fty, ftz, sx, sy, sz)."""
+    gx = -kt * sx - gt * vtx
+    gy = -kt * sy - gt * vty
+    gz = -kt * sz - gt * vtz
+    g2 = gx * gx + gy * gy + gz * gz
+    fmax = mu * fn
+    slip = g2 > fmax * fmax
+    ratio = fmax / math.sqrt(g2) if slip else 1.0
+    ratio = ratio if fmax != 0.0 else 0.0
+    ftx = gx * ratio
+    fty = gy * ratio
+    ftz = gz * ratio
+    inv_kt = 1.0 / kt if kt > 0.0 else 0.0
+    # sliding: the spring that gives the capped force; no force: spring reset
+    ux = -(ftx + gt * vtx) * inv_kt if slip else sx
+    uy = -(fty + gt * vty) * inv_kt if slip else sy
+    uz = -(ftz + gt * vtz) * inv_kt if slip else sz
+    keep = fmax != 0.0
+    return ftx, fty, ftz, (ux if keep else 0.0), (uy if keep else 0.0), (uz if keep else 0.0)
+
+
+@inline_kernel
+def contact_force_elastic(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, mu, dt_spring):
+    """contact_force with the elastic cap (the pair loop's default kernel)."""
+    fn, vtx, vty, vtz, sx, sy, sz = _spring(nx, ny, nz, vcx, vcy, vcz, sx, sy, sz, kn, delta, gn, dt_spring)
+    ftx, fty, ftz, sx, sy, sz = _elastic_cap(fn, vtx, vty, vtz, sx, sy, sz, kt, gt, mu)
+    return fn, ftx, fty, ftz, sx, sy, sz
+
+
+@inline_kernel
+def contact_force_total(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, mu, dt_spring):
+    """contact_force with the total cap."""
+    fn, vtx, vty, vtz, sx, sy, sz = _spring(nx, ny, nz, vcx, vcy, vcz, sx, sy, sz, kn, delta, gn, dt_spring)
+    ftx, fty, ftz, sx, sy, sz = _total_cap(fn, vtx, vty, vtz, sx, sy, sz, kt, gt, mu)
+    return fn, ftx, fty, ftz, sx, sy, sz
+
+
+@inline_kernel
 def contact_force(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, mu, cap_total, dt_spring):
     """Force of one contact on its first body.
 
@@ -31,62 +108,10 @@ def contact_force(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, 
     evaluate forces without advancing the history).
     Returns (fn, ftx, fty, ftz, sx, sy, sz): the normal force magnitude [N] (the force is
     -fn*n), the tangential force vector [N] and the updated spring displacement [m].
+    Each law is written without branches (every quantity computed, then selected) so that
+    LLVM can vectorise a loop over contacts; the pair loop therefore calls the law of its
+    cap directly (forces.pair_forces, pair_forces_total), not this choice between them.
     """
-    # Written without branches (every quantity computed, then selected) so that LLVM can
-    # vectorise the pair loop; the selected values are the same as with branches.
-    vn = vcx * nx + vcy * ny + vcz * nz          # rate of overlap growth
-    fn = kn * delta + gn * vn
-    fn = fn if fn > 0.0 else 0.0
-    vtx = vcx - vn * nx
-    vty = vcy - vn * ny
-    vtz = vcz - vn * nz
-    # rotate the stored spring into the current tangent plane, keeping its length
-    s2 = sx * sx + sy * sy + sz * sz
-    sn = sx * nx + sy * ny + sz * nz
-    px = sx - sn * nx
-    py = sy - sn * ny
-    pz = sz - sn * nz
-    p2 = px * px + py * py + pz * pz
-    scale = math.sqrt(s2 / p2) if p2 > 0.0 else 0.0
-    sx = px * scale + vtx * dt_spring
-    sy = py * scale + vty * dt_spring
-    sz = pz * scale + vtz * dt_spring
-    fmax = mu * fn
-    friction = fmax != 0.0
-    # elastic cap: only -kt*s is compared with mu*F_n
-    ftx = -kt * sx
-    fty = -kt * sy
-    ftz = -kt * sz
-    fe2 = ftx * ftx + fty * fty + ftz * ftz
-    sliding = fe2 > fmax * fmax                 # spring reset to the Coulomb limit, no dashpot
-    ratio = fmax / math.sqrt(fe2) if sliding else 1.0
-    # no normal force or no friction: no tangential force, spring reset
-    ratio = ratio if friction else 0.0
-    damping = gt if (friction and not sliding) else 0.0
-    ex = ftx * ratio - damping * vtx
-    ey = fty * ratio - damping * vty
-    ez = ftz * ratio - damping * vtz
-    # total cap: the trial force with its dashpot is compared with mu*F_n
-    gx = ftx - gt * vtx
-    gy = fty - gt * vty
-    gz = ftz - gt * vtz
-    g2 = gx * gx + gy * gy + gz * gz
-    slip = g2 > fmax * fmax
-    tratio = fmax / math.sqrt(g2) if slip else 1.0
-    tratio = tratio if friction else 0.0
-    tx = gx * tratio
-    ty = gy * tratio
-    tz = gz * tratio
-    inv_kt = 1.0 / kt if kt > 0.0 else 0.0
-    total = cap_total != 0.0
-    # springs: elastic cap scaled to the limit; total cap set to give the capped force
-    ux = -(tx + gt * vtx) * inv_kt if slip else sx
-    uy = -(ty + gt * vty) * inv_kt if slip else sy
-    uz = -(tz + gt * vtz) * inv_kt if slip else sz
-    ux = ux if friction else 0.0
-    uy = uy if friction else 0.0
-    uz = uz if friction else 0.0
-    sx = ux if total else sx * ratio
-    sy = uy if total else sy * ratio
-    sz = uz if total else sz * ratio
-    return fn, (tx if total else ex), (ty if total else ey), (tz if total else ez), sx, sy, sz
+    if cap_total != 0.0:
+        return contact_force_total(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, mu, dt_spring)
+    return contact_force_elastic(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, mu, dt_spring)

@@ -5,8 +5,8 @@ import math
 
 from numba import prange
 
-from ._jit import parallel_kernel
-from .contact import contact_force
+from ._jit import inline_kernel, kernel, parallel_kernel
+from .contact import contact_force, contact_force_elastic, contact_force_total
 from .walls import wall_contact
 
 # rows of the per-particle scalar array ``scal``
@@ -14,53 +14,88 @@ RADIUS, MASS, INV_MASS, INV_INERTIA = 0, 1, 2, 3
 N_SCALARS = 4
 
 
+@inline_kernel
+def _pair_geometry(p, pi, pj, pos, vel, omg, rad):
+    """(gap2, nx, ny, nz, delta, vcx, vcy, vcz) of listed pair p: d^2 - (r_i + r_j)^2 [m^2]
+    (< 0: touching), the unit normal from i to j, the overlap [m] and the velocity of i's
+    contact point relative to j's (lever arms r - delta/2).  The caller compares gap2 with 0
+    (exactly d^2 < (r_i + r_j)^2): a boolean in the returned tuple stops LLVM vectorising the
+    pair loop (2.3 times slower, measured)."""
+    i = pi[p]
+    j = pj[p]
+    dx = pos[0, j] - pos[0, i]
+    dy = pos[1, j] - pos[1, i]
+    dz = pos[2, j] - pos[2, i]
+    d2 = dx * dx + dy * dy + dz * dz
+    rs = rad[i] + rad[j]
+    dist = math.sqrt(d2)
+    nx = dx / dist
+    ny = dy / dist
+    nz = dz / dist
+    delta = rs - dist
+    ai = rad[i] - 0.5 * delta
+    aj = rad[j] - 0.5 * delta
+    wx = ai * omg[0, i] + aj * omg[0, j]
+    wy = ai * omg[1, i] + aj * omg[1, j]
+    wz = ai * omg[2, i] + aj * omg[2, j]
+    vcx = vel[0, i] - vel[0, j] + wy * nz - wz * ny
+    vcy = vel[1, i] - vel[1, j] + wz * nx - wx * nz
+    vcz = vel[2, i] - vel[2, j] + wx * ny - wy * nx
+    return d2 - rs * rs, nx, ny, nz, delta, vcx, vcy, vcz
+
+
+@inline_kernel
+def _pair_store(p, touch, nx, ny, nz, delta, fn, ftx, fty, ftz, sx, sy, sz, hist, pf, pt, pdel):
+    """Write pair p's spring, force, torque factor and overlap (zeros when apart)."""
+    hist[0, p] = sx if touch else 0.0
+    hist[1, p] = sy if touch else 0.0
+    hist[2, p] = sz if touch else 0.0
+    pf[0, p] = ftx - fn * nx if touch else 0.0
+    pf[1, p] = fty - fn * ny if touch else 0.0
+    pf[2, p] = ftz - fn * nz if touch else 0.0
+    pt[0, p] = ny * ftz - nz * fty if touch else 0.0
+    pt[1, p] = nz * ftx - nx * ftz if touch else 0.0
+    pt[2, p] = nx * fty - ny * ftx if touch else 0.0
+    pdel[p] = delta if touch else 0.0
+
+
 @parallel_kernel
 def pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
-    """Contact force of every listed pair on its first particle.
+    """Contact force of every listed pair on its first particle, elastic cap.
 
     par: pair contact parameters (kn, kt, gamma_n, gamma_t, mu, cap_total).
     Writes pf (3, P): force on i [N] (j gets -pf); pt (3, P): n x F_t [N], the torque on each
     body being its lever arm (r - delta/2) times pt; pdel (P,): overlap [m], 0 when apart;
     hist (3, P): tangential springs [m], updated in place.
     """
-    kn, kt, gn, gt, mu, cap = par[0], par[1], par[2], par[3], par[4], par[5]
+    kn, kt, gn, gt, mu = par[0], par[1], par[2], par[3], par[4]
     # Branch-free: every pair is evaluated and pairs apart get zeros by selection, so that
     # LLVM vectorises this loop (gathers of the particle data, four pairs per instruction).
     for p in prange(pi.shape[0]):
-        i = pi[p]
-        j = pj[p]
-        dx = pos[0, j] - pos[0, i]
-        dy = pos[1, j] - pos[1, i]
-        dz = pos[2, j] - pos[2, i]
-        d2 = dx * dx + dy * dy + dz * dz
-        rs = rad[i] + rad[j]
-        touch = d2 < rs * rs
-        dist = math.sqrt(d2)
-        nx = dx / dist
-        ny = dy / dist
-        nz = dz / dist
-        delta = rs - dist
-        ai = rad[i] - 0.5 * delta
-        aj = rad[j] - 0.5 * delta
-        wx = ai * omg[0, i] + aj * omg[0, j]
-        wy = ai * omg[1, i] + aj * omg[1, j]
-        wz = ai * omg[2, i] + aj * omg[2, j]
-        vcx = vel[0, i] - vel[0, j] + wy * nz - wz * ny
-        vcy = vel[1, i] - vel[1, j] + wz * nx - wx * nz
-        vcz = vel[2, i] - vel[2, j] + wx * ny - wy * nx
-        fn, ftx, fty, ftz, sx, sy, sz = contact_force(
-            nx, ny, nz, delta, vcx, vcy, vcz, hist[0, p], hist[1, p], hist[2, p],
-            kn, kt, gn, gt, mu, cap, dt_spring)
-        hist[0, p] = sx if touch else 0.0
-        hist[1, p] = sy if touch else 0.0
-        hist[2, p] = sz if touch else 0.0
-        pf[0, p] = ftx - fn * nx if touch else 0.0
-        pf[1, p] = fty - fn * ny if touch else 0.0
-        pf[2, p] = ftz - fn * nz if touch else 0.0
-        pt[0, p] = ny * ftz - nz * fty if touch else 0.0
-        pt[1, p] = nz * ftx - nx * ftz if touch else 0.0
-        pt[2, p] = nx * fty - ny * ftx if touch else 0.0
-        pdel[p] = delta if touch else 0.0
+        gap2, nx, ny, nz, delta, vcx, vcy, vcz = _pair_geometry(p, pi, pj, pos, vel, omg, rad)
+        fn, ftx, fty, ftz, sx, sy, sz = contact_force_elastic(
+            nx, ny, nz, delta, vcx, vcy, vcz, hist[0, p], hist[1, p], hist[2, p], kn, kt, gn, gt, mu, dt_spring)
+        _pair_store(p, gap2 < 0.0, nx, ny, nz, delta, fn, ftx, fty, ftz, sx, sy, sz, hist, pf, pt, pdel)
+
+
+@parallel_kernel
+def pair_forces_total(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
+    """pair_forces with the total cap (a kernel of its own, so that each loop vectorises)."""
+    kn, kt, gn, gt, mu = par[0], par[1], par[2], par[3], par[4]
+    for p in prange(pi.shape[0]):
+        gap2, nx, ny, nz, delta, vcx, vcy, vcz = _pair_geometry(p, pi, pj, pos, vel, omg, rad)
+        fn, ftx, fty, ftz, sx, sy, sz = contact_force_total(
+            nx, ny, nz, delta, vcx, vcy, vcz, hist[0, p], hist[1, p], hist[2, p], kn, kt, gn, gt, mu, dt_spring)
+        _pair_store(p, gap2 < 0.0, nx, ny, nz, delta, fn, ftx, fty, ftz, sx, sy, sz, hist, pf, pt, pdel)
+
+
+@kernel
+def all_pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring):
+    """pair_forces or pair_forces_total, by the cap in par[5]."""
+    if par[5] != 0.0:
+        pair_forces_total(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring)
+    else:
+        pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring)
 
 
 @parallel_kernel

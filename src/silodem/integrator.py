@@ -9,7 +9,7 @@ import numpy as np
 from numba import prange
 
 from ._jit import kernel, parallel_kernel
-from .forces import INV_INERTIA, INV_MASS, RADIUS, pair_forces, particle_forces
+from .forces import INV_INERTIA, INV_MASS, RADIUS, all_pair_forces, particle_forces
 from .neighbours import rebuild
 
 N_EVENT_FIELDS = 7   # t, x, y, vx, vy, vz, direction (+1 upward, -1 downward)
@@ -131,7 +131,7 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
             pt = np.empty((3, npair))
             pdel = np.empty(npair)
             nrebuild += 1
-        pair_forces(pi, pj, pos, vel, omg, scal[RADIUS], hist, pf, pt, pdel, par, dt)
+        all_pair_forces(pi, pj, pos, vel, omg, scal[RADIUS], hist, pf, pt, pdel, par, dt)
         particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
                         wstart, wslot, wtype, wpar, whist, wdel, wall_par, gravity, dt, 0.5 * dt)
         done += 1

@@ -18,7 +18,7 @@ import math
 import numba
 import numpy as np
 
-from .forces import INV_INERTIA, INV_MASS, MASS, N_SCALARS, RADIUS, pair_forces, particle_forces
+from .forces import INV_INERTIA, INV_MASS, MASS, N_SCALARS, RADIUS, all_pair_forces, particle_forces
 from .integrator import N_EVENT_FIELDS, advance
 from .neighbours import rebuild
 from .params import MAX_DT_FRACTION, PAPER_CONTACT, ContactParams, contact_time
@@ -285,7 +285,7 @@ class System:
 
     def _evaluate_forces(self):
         """Forces and torques at the current state without advancing the contact springs."""
-        pair_forces(self._pi, self._pj, self._pos, self._vel, self._omg, self._scal[RADIUS],
+        all_pair_forces(self._pi, self._pj, self._pos, self._vel, self._omg, self._scal[RADIUS],
                     self._hist, self._pf, self._pt, self._pdel, self.contact.as_array(), 0.0)
         particle_forces(self._pos, self._vel, self._omg, self._frc, self._trq, self._scal,
                         self._start, self._rstart, self._rpair, self._pf, self._pt, self._pdel,
