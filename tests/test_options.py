@@ -125,6 +125,7 @@ def test_contact_laws_of_the_spec_readings():
     ({"wall_contact": {"kn": 0.0}}, "'wall_contact.kn'"),
     ({"discharge": {"reinsertion": "no"}}, "'discharge.reinsertion'"),
     ({"discharge": {"drain_min_height": -1.0}}, "'discharge.drain_min_height'"),
+    ({"discharge": {"reinsertion": False, "drain_min_height": 0.5}}, "'discharge.drain_min_height' = 0.5 m is not below"),
 ])
 def test_bad_option_values_are_refused_by_name(bad, words):
     with pytest.raises(SpecError, match=words):

@@ -71,7 +71,7 @@ DEFAULTS = {
         "reinsert_depth": None,           # [m] reinsert below z = -depth (default 5 r_coarse)
         "reinsertion": True,              # false: the column drains (grains below are parked)
         "drain_min_height": None,         # [m] without reinsertion: stop when the free surface
-                                          # falls below this (default 4 R, two orifice diameters)
+                                          # falls below this (default 2 R, one orifice diameter)
     },
     "probes": {
         "interval": 0.002,                # [s] simulated time between bulk samples
@@ -270,7 +270,7 @@ def _validate(v: dict) -> RunSpec:
     if not isinstance(v["discharge"]["reinsertion"], bool):
         raise SpecError(f"'discharge.reinsertion' = {v['discharge']['reinsertion']!r} must be true or false")
     if v["discharge"]["drain_min_height"] is None:
-        v["discharge"]["drain_min_height"] = 4 * R
+        v["discharge"]["drain_min_height"] = 2 * R
     _number(v, "discharge.drain_min_height", low=0, low_open=False)
     if v["discharge"]["reinsert_depth"] is None:
         v["discharge"]["reinsert_depth"] = 5 * rc
@@ -307,6 +307,10 @@ def _validate(v: dict) -> RunSpec:
     if height < 4 * rc:
         raise SpecError(f"the fill of {n} grains is only {height:.4g} m high in a silo of radius {RS} m: "
                         f"needs at least 4 coarse radii ({4 * rc:.4g} m); raise n_particles or fill_height")
+    if not v["discharge"]["reinsertion"] and v["discharge"]["drain_min_height"] >= height:
+        raise SpecError(f"'discharge.drain_min_height' = {v['discharge']['drain_min_height']:.4g} m is not below the "
+                        f"fill height {height:.4g} m: without reinsertion the run would stop at once; lower it "
+                        "or raise the fill")
     n_fine = int(round(n_f_frac * n))
     if 0 < chi < 1:
         n_fine = min(max(n_fine, 1), n - 1)
