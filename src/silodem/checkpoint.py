@@ -1,17 +1,30 @@
-"""Atomic files: checkpoints (pickled protocol state) and settled fills.
+"""Atomic files, and the fills and checkpoints stored in them (format: silodem.state).
 
-Checkpoints and fills are this program's own binary state (pickle); load only files you made.
 A file is written to a temporary name in the same folder and renamed, so a run killed at any
-moment leaves either the previous complete file or the new one.
+moment (or a write that fails, a full disk) leaves either the previous complete file or the
+new one.  Files get the permissions the umask allows (0666 & ~umask), like any created file.
+Fills and checkpoints hold data only (no pickles): loading one shared by somebody else runs
+no code.
 """
 from __future__ import annotations
 
 import os
 import pathlib
-import pickle
 import tempfile
 
-MAGIC = "silodem-state-v1"
+from . import state
+
+KINDS = ("fill", "checkpoint")
+
+
+class StateFileError(ValueError):
+    """A fill or checkpoint file that cannot be used here (unreadable, other kind, other spec)."""
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def write_atomic(path, writer, suffix=".tmp") -> None:
@@ -24,6 +37,7 @@ def write_atomic(path, writer, suffix=".tmp") -> None:
         writer(tmp)
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         pathlib.Path(tmp).unlink(missing_ok=True)
@@ -31,21 +45,30 @@ def write_atomic(path, writer, suffix=".tmp") -> None:
 
 
 def save_state(path, kind: str, digest: str, obj) -> None:
-    """Pickle ``obj`` with a header (kind, spec digest) atomically to ``path``."""
+    """Store ``obj`` with its kind and spec digest atomically in ``path`` (silodem.state)."""
     def write(tmp):
         with open(tmp, "wb") as f:
-            pickle.dump({"magic": MAGIC, "kind": kind, "digest": digest, "state": obj}, f,
-                        protocol=pickle.HIGHEST_PROTOCOL)
+            state.dump(f, kind, digest, obj)
     write_atomic(path, write)
 
 
 def load_state(path, kind: str, digest: str | None = None):
-    """The object saved by save_state; raises ValueError if it is not a ``kind`` file or was
-    made from another spec (digest)."""
-    with open(path, "rb") as f:
-        data = pickle.load(f)
-    if not isinstance(data, dict) or data.get("magic") != MAGIC or data.get("kind") != kind:
-        raise ValueError(f"{path} is not a silodem {kind} file")
-    if digest is not None and data["digest"] != digest:
-        raise ValueError(f"{path} was made from a different run spec; delete it or start afresh (--fresh)")
-    return data["state"]
+    """The object saved by save_state; raises StateFileError if ``path`` is not a complete
+    ``kind`` file of this format or was made from another spec (digest)."""
+    path = pathlib.Path(path)
+    if path.is_dir():
+        raise StateFileError(f"{kind} file {path} is a directory")
+    if not path.is_file():
+        raise FileNotFoundError(f"{kind} file {path} not found")
+    advice = ("delete it or start afresh with --fresh" if kind == "checkpoint"
+              else "make one for this spec with 'silodem fill'")
+    try:
+        header, obj = state.load(path)
+    except state.StateFormatError as exc:
+        raise StateFileError(f"{path} is not a usable silodem {kind} file: {exc}; {advice}") from None
+    if header.get("kind") != kind:
+        raise StateFileError(f"{path} is a silodem {header.get('kind')} file, not a {kind} file; "
+                             f"expected one written by 'silodem {'fill' if kind == 'fill' else 'run'}'")
+    if digest is not None and header["digest"] != digest:
+        raise StateFileError(f"{path} was made from a different run spec; {advice}")
+    return obj

@@ -1,0 +1,141 @@
+"""The state file format of fills and checkpoints: data only (no pickles), versioned, every
+attribute restored exactly, unsupported attributes refused at save time."""
+import json
+import pickle
+
+import numpy as np
+import pytest
+
+from silodem import state
+from silodem.checkpoint import StateFileError, load_state, save_state
+from silodem.silo import Discharge, make_fill
+from silodem.spec import load_spec
+
+SMALL = {"case": "A", "chi_f": 0.5, "n_particles": 300, "orifice_radius": 5.0e-3, "silo_radius": 10.0e-3,
+         "discharge": {"steady_crossings": 50, "transient_mass_fraction": 0.05}, "seed": 5}
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return load_spec(SMALL)
+
+
+@pytest.fixture(scope="module")
+def fill_file(spec, tmp_path_factory):
+    path = tmp_path_factory.mktemp("fill") / "small.fill"
+    save_state(path, "fill", spec.fill_digest(), make_fill(spec))
+    return path
+
+
+def running(spec, fill_file, chunks=15):
+    disc = Discharge(spec, load_state(fill_file, "fill", spec.fill_digest()))
+    for _ in range(chunks):
+        disc.run_chunk()
+    return disc
+
+
+def assert_same(a, b, path="state"):
+    """a and b equal in type and value, recursively through vars(), exactly (NaN == NaN)."""
+    assert type(a) is type(b), path
+    if isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype and a.shape == b.shape, path
+        np.testing.assert_array_equal(a, b, err_msg=path)
+    elif isinstance(a, np.random.Generator):
+        assert_same(a.bit_generator.state, b.bit_generator.state, path + ".bit_generator.state")
+    elif isinstance(a, dict):
+        assert list(a) == list(b), path
+        for k in a:
+            assert_same(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), path
+        for k, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, f"{path}[{k}]")
+    elif hasattr(a, "__dict__"):
+        assert_same(vars(a), vars(b), path)
+    elif isinstance(a, float) and np.isnan(a):
+        assert np.isnan(b), path
+    else:
+        assert a == b, path
+
+
+def test_discharge_round_trip_restores_every_attribute(spec, fill_file, tmp_path):
+    """A running discharge (crossings, probes, clogs, the Generator, the System with its walls
+    and contact law) comes back equal in every attribute, and both copies go on identically."""
+    disc = running(spec, fill_file, chunks=60)
+    disc.clogs.append((0.01, float("nan"), 3))          # a tuple holding a NaN, as a clog does
+    assert disc.crossings and disc.probes
+    path = tmp_path / "run.checkpoint"
+    save_state(path, "checkpoint", spec.digest(), {"run": disc, "fill_wall_s": 1.5})
+    back = load_state(path, "checkpoint", spec.digest())
+    assert_same({"run": disc, "fill_wall_s": 1.5}, back)
+    again = back["run"]
+    for _ in range(5):
+        disc.run_chunk()
+        again.run_chunk()
+    disc.wall_s = again.wall_s = disc.wall_at_steady_start = again.wall_at_steady_start = 0.0
+    assert_same(disc, again)
+
+
+def test_state_files_hold_no_pickles_and_old_pickles_run_nothing(spec, fill_file, tmp_path):
+    """The file is an npz archive that numpy loads with allow_pickle=False; a pickle (the old
+    format, or a malicious file named .fill) is refused without running the code it holds."""
+    with np.load(fill_file, allow_pickle=False) as npz:
+        header = json.loads(bytes(npz[state.HEADER]).decode())
+        assert header["format"] == state.FORMAT and header["version"] == state.VERSION
+        assert header["kind"] == "fill" and "state.system._pos" in npz.files
+    marker = tmp_path / "pwned"
+
+    class Evil:
+        def __reduce__(self):
+            return (open, (str(marker), "w"))
+
+    evil = tmp_path / "shared.fill"
+    evil.write_bytes(pickle.dumps({"magic": "silodem-state-v1", "kind": "fill", "digest": "", "state": Evil()}))
+    with pytest.raises(StateFileError, match="not a usable silodem fill file.*not an npz archive"):
+        load_state(evil, "fill")
+    assert not marker.exists()
+
+
+def test_version_kind_and_spec_are_checked_on_load(spec, fill_file, tmp_path):
+    """Another format version, a checkpoint given as a fill and a fill of another spec are
+    refused, each saying what to do."""
+    newer = tmp_path / "newer.fill"
+    with np.load(fill_file, allow_pickle=False) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    header = json.loads(bytes(arrays[state.HEADER]).decode())
+    header["version"] = state.VERSION + 1
+    arrays[state.HEADER] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
+    with open(newer, "wb") as f:
+        np.savez(f, **arrays)
+    with pytest.raises(StateFileError, match=f"state format version {state.VERSION + 1}; this silodem reads "
+                                             f"version {state.VERSION}"):
+        load_state(newer, "fill")
+    with pytest.raises(StateFileError, match="is a silodem fill file, not a checkpoint file"):
+        load_state(fill_file, "checkpoint")
+    with pytest.raises(StateFileError, match="different run spec; make one for this spec with 'silodem fill'"):
+        load_state(fill_file, "fill", load_spec({**SMALL, "chi_f": 0.4}).fill_digest())
+    with pytest.raises(FileNotFoundError, match="fill file .* not found"):
+        load_state(tmp_path / "missing.fill", "fill")
+
+
+@pytest.mark.parametrize("value, kind", [({1, 2}, "builtins.set"), (object(), "builtins.object"),
+                                         (np.array([None]), "dtype object"), ({1: 2}, "dict key 1"),
+                                         (lambda: 0, "builtins.function")])
+def test_unsupported_attribute_fails_at_save_time_naming_it(spec, fill_file, tmp_path, value, kind):
+    """A new attribute of a type the format cannot store fails when saving, naming its path
+    and type, instead of being dropped; nothing is written."""
+    disc = running(spec, fill_file, chunks=1)
+    disc.new_thing = {"inner": [value]}
+    path = tmp_path / "x.checkpoint"
+    with pytest.raises(state.UnsupportedStateError, match=r"state\.run\.new_thing\.inner\[0\].*" + kind):
+        save_state(path, "checkpoint", spec.digest(), {"run": disc})
+    assert not path.exists() and not list(tmp_path.iterdir())
+
+
+def test_shared_reference_is_refused(spec, fill_file):
+    """Two attributes holding one array would come back as two copies: refused at save time."""
+    disc = running(spec, fill_file, chunks=1)
+    disc.species_alias = disc.species
+    with pytest.raises(state.UnsupportedStateError, match=r"state\.species_alias is the same ndarray object "
+                                                          r"as state\.species"):
+        state.to_bytes("checkpoint", "", disc)
