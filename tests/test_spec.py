@@ -39,7 +39,7 @@ def test_fill_height_sizes_the_particle_count():
     ({"r_fine": -1e-3}, r"'r_fine' = -0.001 must be > 0"),
     ({"density": 0}, r"'density' = 0 must be > 0"),
     ({"orifice_radius": 0.05, "silo_radius": 0.04}, r"'orifice_radius' = 0.05 m must be smaller than 'silo_radius'"),
-    ({"silo_radius": 0.002, "orifice_radius": 0.001}, r"'silo_radius' = 0.002 m is too small"),
+    ({"silo_radius": 0.002, "orifice_radius": 0.0015}, r"'silo_radius' = 0.002 m is too small"),
     ({"dt_fraction": 0.2}, r"'dt_fraction' = 0.2 is above the safe limit"),
     ({"colour": "red"}, r"unknown key 'colour'"),
     ({"discharge": {"steady": 3}}, r"unknown key 'discharge.steady'"),

@@ -33,6 +33,8 @@ PROBE_VARS = {
     "n_contacts": ("1", "number of contacts (particle-particle and particle-wall)"),
 }
 
+RUN_TITLE = "silodem silo discharge run"
+
 #: Attributes that depend on the machine and the moment, not on the physics.
 TIMING_ATTRS = ("wall_clock_s", "particle_steps_per_s", "fill_wall_clock_s", "created", "git_revision")
 
@@ -56,7 +58,7 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
     v, d = spec.values, spec.derived
     steady_end = float(log["t"][-1]) if log["t"].size else 0.0
     ds.attrs.update({
-        "title": "silodem silo discharge run",
+        "title": RUN_TITLE,
         "Conventions": "CF-1.10",
         "spec_yaml": spec.to_yaml(),
         "derived": json.dumps(d, sort_keys=True),

@@ -29,6 +29,13 @@ class Progress:
             self.stream.write(time.strftime("%H:%M:%S ") + text + "\n")
         self.stream.flush()
 
+    def warn(self, text: str) -> None:
+        """Print ``text`` on its own line, even when quiet."""
+        if self.tty and not self.quiet:
+            self.stream.write("\r\033[K")
+        self.stream.write(text + "\n")
+        self.stream.flush()
+
     def done(self, text: str) -> None:
         if self.quiet:
             return

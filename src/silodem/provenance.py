@@ -1,12 +1,10 @@
-"""Provenance of every output file (config, versions, git revision) and atomic writes."""
+"""Provenance of every output file (config, versions, git revision) and CSV tables carrying it."""
 from __future__ import annotations
 
 import json
-import os
 import pathlib
 import platform
 import subprocess
-import tempfile
 
 import numba
 import numpy as np
@@ -36,16 +34,12 @@ def provenance(config=None) -> dict:
 
 def write_csv_atomic(table, path, config=None) -> None:
     """Write a pandas table as CSV with '# key: value' provenance lines on top, atomically
-    (a temporary file in the same folder, then a rename): a killed job leaves no half file."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
+    (silodem.checkpoint.write_atomic): a killed job leaves no half file."""
+    from .checkpoint import write_atomic
+
+    def write(tmp):
+        with open(tmp, "w") as f:
             for key, value in provenance(config).items():
                 f.write(f"# {key}: {value}\n")
             table.to_csv(f, index=False)
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, write)

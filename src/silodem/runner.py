@@ -2,7 +2,11 @@
 
 A run started again with the same spec and output path resumes from its checkpoint
 (``OUT.checkpoint``, written every ``checkpoint.interval_wall_s`` of wall time at a chunk
-boundary) and ends with the same result as an uninterrupted run.
+boundary) and ends with the same result as an uninterrupted run.  Every output path and the
+memory are checked before any work; a checkpoint that cannot be written (a full disk) keeps
+the previous one and the run goes on; a final file that cannot be written leaves the finished
+state in the checkpoint where it can.  Ctrl-C or SIGTERM stops at the next chunk boundary,
+writes a checkpoint there and says how to resume (silodem.interrupt).
 """
 from __future__ import annotations
 
@@ -10,7 +14,9 @@ import pathlib
 import time
 
 from .checkpoint import load_state, save_state
+from .interrupt import Checked, Deferred, Interrupted
 from .output import build_dataset, write_netcdf_atomic
+from .preflight import check_memory, check_writable
 from .progress import Progress
 from .silo import Discharge, Fill, make_fill
 from .snapshot import write_xyz
@@ -22,11 +28,25 @@ def checkpoint_path(out) -> pathlib.Path:
     return out.with_name(out.name + ".checkpoint")
 
 
+class OutputError(OSError):
+    """A result file that could not be written after the work was done."""
+
+
 def fill(spec: RunSpec, out, progress: Progress | None = None) -> Fill:
     """Make the settled fill of ``spec`` and save it to ``out``."""
     progress = progress or Progress(quiet=True)
-    f = make_fill(spec, progress)
-    save_state(out, "fill", spec.fill_digest(), f)
+    check_writable(out, "fill file")
+    check_memory(spec.derived["n_particles"])
+    with Deferred() as sig:
+        try:
+            f = make_fill(spec, Checked(progress, sig))
+        except KeyboardInterrupt:
+            raise Interrupted("a fill keeps no checkpoint: nothing is kept; the same command starts it again",
+                              sig.signum) from None
+        try:
+            save_state(out, "fill", spec.fill_digest(), f)
+        except OSError as exc:
+            raise OutputError(f"could not write the fill file {out} ({exc.strerror or exc}): the fill is lost") from None
     progress.done(f"settled fill of {f.system.n_particles} grains, height {f.height:.4f} m, "
                   f"after {f.settle_time:.3f} s simulated ({f.wall_s:.1f} s wall) -> {out}")
     return f
@@ -41,33 +61,84 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
     progress = progress or Progress(quiet=True)
     out = pathlib.Path(out)
     ckpt = checkpoint_path(out)
+    snap_every = spec["output"]["snapshot_interval"]
+    check_writable(out, "run file")
+    check_writable(ckpt, "checkpoint")
+    if snap_every:
+        check_writable(_snapshot_path(out, 0), "snapshot")
+    check_memory(spec.derived["n_particles"])
     if fresh:
         ckpt.unlink(missing_ok=True)
-    if ckpt.exists():
-        state = load_state(ckpt, "checkpoint", spec.digest())
-        disc, fill_wall_s = state["run"], state["fill_wall_s"]
-        progress.done(f"resuming from {ckpt} at t = {disc.t:.4f} s of discharge")
-    else:
-        f = load_fill(fill_path, spec) if fill_path else make_fill(spec, progress)
-        disc, fill_wall_s = Discharge(spec, f), (0.0 if fill_path else f.wall_s)
-    interval = spec["checkpoint"]["interval_wall_s"]
-    snap_every = spec["output"]["snapshot_interval"]
-    last_save = time.monotonic()
-    target = spec["discharge"]["steady_crossings"]
-    while disc.status == "running":
-        disc.run_chunk()
-        if snap_every and disc.t >= disc.next_snapshot:
-            _snapshot(disc, out, snap_every)
-        progress.update(_progress_text(disc, target))
-        if time.monotonic() - last_save >= interval and disc.status == "running":
-            save_state(ckpt, "checkpoint", spec.digest(), {"run": disc, "fill_wall_s": fill_wall_s})
-            last_save = time.monotonic()
-    write_netcdf_atomic(build_dataset(disc, spec, fill_wall_s), out)
+    with Deferred() as sig:
+        saved = None                  # discharge time [s] of the checkpoint on disk
+        if ckpt.exists():
+            state = load_state(ckpt, "checkpoint", spec.digest())
+            disc, fill_wall_s = state["run"], state["fill_wall_s"]
+            saved = disc.t
+            progress.done(f"resuming from {ckpt} at t = {disc.t:.4f} s of discharge")
+        else:
+            try:
+                f = load_fill(fill_path, spec) if fill_path else make_fill(spec, Checked(progress, sig))
+            except KeyboardInterrupt:
+                raise Interrupted(_kept(ckpt, None), sig.signum) from None
+            disc, fill_wall_s = Discharge(spec, f), (0.0 if fill_path else f.wall_s)
+        state = {"run": disc, "fill_wall_s": fill_wall_s}
+        interval = spec["checkpoint"]["interval_wall_s"]
+        last_save = time.monotonic()
+        target = spec["discharge"]["steady_crossings"]
+        try:
+            while disc.status == "running":
+                disc.run_chunk()
+                if snap_every and disc.t >= disc.next_snapshot:
+                    _snapshot(disc, out, snap_every)
+                progress.update(_progress_text(disc, target))
+                if sig.signum is not None:
+                    saved = _checkpoint(ckpt, spec, state, saved, progress)
+                    raise Interrupted(_kept(ckpt, saved), sig.signum)
+                if time.monotonic() - last_save >= interval and disc.status == "running":
+                    saved = _checkpoint(ckpt, spec, state, saved, progress, f"; retrying in {interval:g} s")
+                    last_save = time.monotonic()
+        except Interrupted:
+            raise
+        except KeyboardInterrupt:
+            raise Interrupted(_kept(ckpt, saved), sig.signum) from None
+        try:
+            write_netcdf_atomic(build_dataset(disc, spec, fill_wall_s), out)
+        except (OSError, RuntimeError) as exc:
+            try:
+                save_state(ckpt, "checkpoint", spec.digest(), state)
+                kept = (f"the finished run is saved in {ckpt}: fix the cause and run the same command again "
+                        "to write the file")
+            except OSError:
+                kept = _kept(ckpt, saved)
+            raise OutputError(f"could not write the run file {out} ({getattr(exc, 'strerror', None) or exc}); "
+                              f"{kept}") from None
     ckpt.unlink(missing_ok=True)
     progress.done(f"{disc.status}: {disc.next_uid} crossings, {disc.steady_crossings} steady, "
                   f"t = {disc.t:.4f} s, {disc.sim.n_particles * disc.steps_run / max(disc.wall_s, 1e-9):.3g} "
                   f"particle-steps/s -> {out}")
     return out
+
+
+def _checkpoint(ckpt, spec: RunSpec, state: dict, saved, progress: Progress, retry: str = ""):
+    """Write the checkpoint; returns the discharge time it holds, or on failure (a full disk)
+    warns and returns ``saved``, the time of the previous one still on disk (or None)."""
+    try:
+        save_state(ckpt, "checkpoint", spec.digest(), state)
+        return state["run"].t
+    except OSError as exc:
+        kept = f"the previous one (t = {saved:.4f} s) is kept" if saved is not None else "none is kept yet"
+        progress.warn(f"warning: could not write the checkpoint {ckpt} ({exc.strerror or exc}); {kept}{retry}")
+        return saved
+
+
+def _kept(ckpt, saved) -> str:
+    """What an interrupted run leaves, and how to go on."""
+    if saved is None:
+        return ("no checkpoint was written yet (the first comes checkpoint.interval_wall_s into the "
+                "discharge): the same command starts afresh")
+    return (f"the last checkpoint {ckpt} (t = {saved:.4f} s of discharge) is kept: run the same command "
+            "again to resume from it")
 
 
 def _progress_text(disc: Discharge, target: int) -> str:
@@ -76,12 +147,15 @@ def _progress_text(disc: Discharge, target: int) -> str:
         return head + "  (start-up transient)"
     spent = disc.wall_s - disc.wall_at_steady_start
     rate = disc.steady_crossings / spent if spent > 0 else 0.0
-    eta = f"{(target - disc.steady_crossings) / rate:.0f} s" if rate > 0 else "?"
+    eta = f"{max(target - disc.steady_crossings, 0) / rate:.0f} s" if rate > 0 else "?"
     return head + f"  steady={disc.steady_crossings}/{target}  reinserted={disc.reinserted}  ETA {eta}"
+
+
+def _snapshot_path(out, k: int) -> pathlib.Path:
+    return out.with_name(out.name + ".snapshots") / f"frame{k:05d}.xyz"
 
 
 def _snapshot(disc: Discharge, out, every) -> None:
     k = int(round(disc.t / every))
-    folder = out.with_name(out.name + ".snapshots")
-    write_xyz(folder / f"frame{k:05d}.xyz", disc.sim.positions, disc.sim.radii, disc.species, disc.t)
+    write_xyz(_snapshot_path(out, k), disc.sim.positions, disc.sim.radii, disc.species, disc.t)
     disc.next_snapshot = (k + 1) * every

@@ -1,6 +1,8 @@
 """Run specifications: one silo-discharge run per (case, chi_f, R, seed), validated up front.
 
-A spec is a small nested mapping (YAML, read with yaml.safe_load): the paper's cases A and B
+A spec is a small nested mapping (YAML, read with ``SpecLoader``: PyYAML's safe loader, which
+builds no Python objects, plus YAML 1.2 numbers such as 1e9 and 5e-2, which YAML 1.1 reads as
+strings, and duplicate keys refused): the paper's cases A and B
 are presets (silodem.presets) and any value can be overridden.  ``load_spec`` merges preset,
 defaults, file and ``key.sub=value`` overrides, rejects unknown keys and bad values with one
 message naming the key, the value and what is allowed, and derives the particle numbers from
@@ -13,6 +15,7 @@ import copy
 import json
 import math
 import pathlib
+import re
 from dataclasses import dataclass
 
 import yaml
@@ -94,6 +97,40 @@ class RunSpec:
         return json.dumps(keep, sort_keys=True)
 
 
+class SpecLoader(yaml.SafeLoader):
+    """yaml.SafeLoader with YAML 1.2 floats (1e9, 5e-2) and duplicate mapping keys refused."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+SpecLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)[eE][-+]?[0-9]+$"), list("-+.0123456789"))
+
+
+def read_yaml(text: str, where: str):
+    """Parse ``text`` with SpecLoader; a syntax error, a Python tag or a duplicate key raises
+    SpecError naming ``where`` and the line."""
+    try:
+        return yaml.load(text, Loader=SpecLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        at = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = exc.problem or exc.context
+        if problem.startswith("could not determine a constructor"):
+            problem += " (only plain YAML values are allowed: no Python tags)"
+        raise SpecError(f"{where}{at}: {problem}") from None
+    except yaml.YAMLError as exc:
+        raise SpecError(f"{where}: {exc}") from None
+
+
 def _merge(base: dict, extra: dict, where: str = "") -> dict:
     out = copy.deepcopy(base)
     for key, value in extra.items():
@@ -115,7 +152,7 @@ def parse_override(text: str) -> dict:
     if "=" not in text:
         raise SpecError(f"override {text!r} must look like key=value or section.key=value")
     key, raw = text.split("=", 1)
-    value = yaml.safe_load(raw)
+    value = read_yaml(raw, f"override {text!r}")
     out = value
     for part in reversed(key.strip().split(".")):
         out = {part: out}
@@ -132,7 +169,7 @@ def load_spec(source=None, overrides=()) -> RunSpec:
         path = pathlib.Path(source)
         if not path.is_file():
             raise SpecError(f"run spec file {path} not found")
-        data = yaml.safe_load(path.read_text()) or {}
+        data = read_yaml(path.read_text(), f"run spec {path}") or {}
         if not isinstance(data, dict):
             raise SpecError(f"run spec {path} must be a YAML mapping, got {type(data).__name__}")
     for text in overrides:
@@ -192,6 +229,9 @@ def _validate(v: dict) -> RunSpec:
     RS = _number(v, "silo_radius", low=0)
     if R >= RS:
         raise SpecError(f"'orifice_radius' = {R} m must be smaller than 'silo_radius' = {RS} m")
+    if R <= rf:
+        raise SpecError(f"'orifice_radius' = {R} m must be larger than 'r_fine' = {rf} m: no grain can pass "
+                        "an orifice narrower than the fine grains")
     if RS < 2 * rc:
         raise SpecError(f"'silo_radius' = {RS} m is too small for grains of radius {rc} m (needs >= {2 * rc})")
     for key in ("kn",):
