@@ -73,10 +73,11 @@ def test_dubious_choices_are_warnings():
 
 
 def test_spec_file_is_read_with_the_safe_loader(tmp_path):
-    """YAML tags that would construct Python objects are refused."""
+    """YAML tags that would construct Python objects are refused, naming the file and line."""
     p = tmp_path / "bad.yaml"
-    p.write_text("case: !!python/object/apply:os.system ['echo hacked']\n")
-    with pytest.raises(Exception, match="could not determine a constructor|ConstructorError"):
+    p.write_text("n_particles: 100\ncase: !!python/object/apply:os.system ['echo hacked']\n")
+    with pytest.raises(SpecError, match=f"run spec {p} line 2, column 7: could not determine a constructor .*"
+                                        "no Python tags"):
         load_spec(p)
     q = tmp_path / "ok.yaml"
     q.write_text("case: B\nchi_f: 0.06\nn_particles: 3000\n")
@@ -96,3 +97,46 @@ def test_campaign_case_run_keys_merge_over_shared_ones():
     assert shared["discharge"]["max_time"] == 0.6
     assert fill_spec("B", case, shared, 0.16, 2)["discharge"]["max_time"] == 3.0
     load_spec(spec)          # a valid silodem run spec
+
+
+def test_exponent_numbers_are_numbers(tmp_path):
+    """1e9, 5e-2 and 2E3 are numbers (YAML 1.2), not strings as YAML 1.1 reads them, in a file
+    and in --set overrides; '1e' stays a string (and is refused as one)."""
+    p = tmp_path / "s.yaml"
+    p.write_text("n_particles: 2e3\norifice_radius: 5e-3\nsilo_radius: 1.25E-2\ncontact: {kn: 2e3}\n")
+    s = load_spec(p, ["discharge.max_time=5e-1"])
+    assert s["n_particles"] == 2000 and s["orifice_radius"] == 0.005 and s["silo_radius"] == 0.0125
+    assert s["contact"]["kn"] == 2000.0 and s["discharge"]["max_time"] == 0.5
+    with pytest.raises(SpecError, match="'chi_f' = '1e' must be a number"):
+        load_spec(p, ["chi_f=1e"])
+
+
+def test_yaml_errors_name_the_file_and_line(tmp_path):
+    """A syntax error or a duplicate key (silently overwritten before) fails naming the file
+    (or the override) and the line."""
+    p = tmp_path / "s.yaml"
+    p.write_text("n_particles: 2000\nchi_f: [0.5\n")
+    with pytest.raises(SpecError, match=f"run spec {p} line 3"):
+        load_spec(p)
+    p.write_text("n_particles: 2000\ndischarge:\n  max_time: 1\n  max_time: 2\n")
+    with pytest.raises(SpecError, match=f"run spec {p} line 4, column 3: duplicate key 'max_time'"):
+        load_spec(p)
+    with pytest.raises(SpecError, match="override 'chi_f={0.5' line 1"):
+        load_spec({"n_particles": 2000}, ["chi_f={0.5"])
+
+
+def test_orifice_narrower_than_the_fine_grains_is_refused():
+    """No grain can pass an orifice of radius <= r_fine: an error, not a clogging warning."""
+    with pytest.raises(SpecError, match=r"'orifice_radius' = 0.001 m must be larger than 'r_fine' = 0.001 m"):
+        load_spec({"n_particles": 2000, "orifice_radius": 1e-3, "silo_radius": 0.01})
+    assert "clogging is likely" in " ".join(load_spec({"n_particles": 2000, "orifice_radius": 1.2e-3,
+                                                      "silo_radius": 0.01}).warnings)
+
+
+def test_eta_never_negative():
+    """Past the target (the last chunk overshoots it) the ETA reads 0 s, not -0 s."""
+    from types import SimpleNamespace
+    from silodem.runner import _progress_text
+    disc = SimpleNamespace(t=0.5, next_uid=120, steady_start=0.1, wall_s=10.0, wall_at_steady_start=2.0,
+                           steady_crossings=105, reinserted=90)
+    assert _progress_text(disc, 100).endswith("ETA 0 s")
