@@ -139,3 +139,61 @@ def test_fine_fraction_claim_ignores_the_rim_band_only():
                                         "B": _fine_fraction_dataset([3], r_f=5e-3, r_c=12.5e-3, R=0.075)},
                             {}, claims)
     assert other[0].startswith("PASS fine fraction") and "B inside 13.4" in other[0], other
+
+
+def _copy(tmp_path):
+    work = tmp_path / "wf"
+    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    return work
+
+
+@pytest.mark.parametrize("edit, pattern", [
+    (lambda c: c["run"]["discharge"].update(steady_crosings=300),
+     "the run spec of case=A chi_f=0 R=0.0065 seed=1 is invalid: unknown key 'discharge.steady_crosings'"),
+    (lambda c: c["campaign"]["A"]["orifice_radius"].append(0.018),
+     "the run spec of case=A chi_f=0 R=0.018 seed=1 is invalid: 'orifice_radius' = 0.018 m must be smaller "
+     "than 'silo_radius' = 0.018 m"),
+])
+def test_run_specs_are_checked_when_the_workflow_is_planned(tmp_path, edit, pattern):
+    """A typo inside 'run:' or an orifice as wide as the silo fails 'snakemake -n' (and a real
+    run before any job, so no fill runs first), naming the run and the key."""
+    import yaml
+    work = _copy(tmp_path)
+    config = yaml.safe_load((work / "config/ci.yaml").read_text())
+    edit(config)
+    (work / "bad.yaml").write_text(yaml.safe_dump(config))
+    for dry in (["-n"], []):
+        res = snakemake(*dry, "--cores", "1", "--configfile", "bad.yaml", cwd=work)
+        assert res.returncode != 0 and pattern in res.stdout + res.stderr, res.stdout + res.stderr
+    assert not (work / "results").exists()
+
+
+def test_exact_run_names_never_collide():
+    """Orifice radii (or chi_f) that differ past the sixth digit get their own run paths
+    (they shared one and a run was silently dropped), and the path gives back the exact value;
+    the shipped configs keep their paths."""
+    import yaml
+    from silodem.campaign import fmt, run_table
+    config = {"campaign": {"A": {"chi_f": [0.5, 0.50000001], "orifice_radius": [0.0123456, 0.01234561]}},
+              "seeds": [1]}
+    table = run_table(config)
+    assert len({(r["chi"], r["R"]) for r in table}) == 4
+    assert {float(r["R"]) for r in table} == {0.0123456, 0.01234561}
+    assert fmt(1.0) == "1" and fmt(0.0875) == "0.0875" and fmt(1e-5) == "1e-05"
+    for name in ("config", "ci", "paper"):
+        for case in yaml.safe_load((ROOT / f"config/{name}.yaml").read_text())["campaign"].values():
+            assert all(fmt(x) == f"{x:g}" for x in case["chi_f"] + case["orifice_radius"])
+
+
+def test_job_errors_land_in_their_log(tmp_path):
+    """A job that fails at run time (here a fill that cannot settle within fill.max_time) has
+    its error in its log file, which was left empty before."""
+    import yaml
+    work = _copy(tmp_path)
+    config = yaml.safe_load((work / "config/ci.yaml").read_text())
+    config["run"]["fill"] = {"max_time": 0.001}
+    (work / "bad.yaml").write_text(yaml.safe_dump(config))
+    res = snakemake("results/fills/B/chi0_s1.fill", "--cores", "1", "--configfile", "bad.yaml", cwd=work)
+    assert res.returncode != 0
+    log = (work / "results/logs/fill/B_chi0_s1.log").read_text()
+    assert "silodem: error: the fill did not settle within fill.max_time = 0.001 s" in log, log

@@ -35,8 +35,26 @@ def fill_spec(case: str, case_config: dict, run_config: dict, chi_f: float, seed
 
 
 def fmt(x) -> str:
-    """Number as it appears in run paths (0.16 -> '0.16', 0.0075 -> '0.0075')."""
-    return f"{float(x):g}"
+    """Number as it appears in run paths, exactly (0.16 -> '0.16', 1.0 -> '1', 0.0123456789 ->
+    '0.0123456789'): float(fmt(x)) == x, so two values never share a path."""
+    text = repr(float(x))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def check_specs(config: dict) -> None:
+    """Validate every run's spec and its fill's (silodem.spec.load_spec) when the workflow is
+    planned; raises SpecError naming the run (case, chi_f, R, seed) and the key."""
+    from .spec import SpecError, load_spec
+    for r in run_table(config):
+        case = config["campaign"][r["case"]]
+        specs = (("run", run_spec(r["case"], case, config["run"], float(r["chi"]), float(r["R"]), r["seed"])),
+                 ("fill", fill_spec(r["case"], case, config["run"], float(r["chi"]), r["seed"])))
+        for what, spec in specs:
+            try:
+                load_spec(spec)
+            except SpecError as exc:
+                raise SpecError(f"config: the {what} spec of case={r['case']} chi_f={r['chi']} R={r['R']} "
+                                f"seed={r['seed']} is invalid: {exc}") from None
 
 
 def run_table(config: dict) -> list[dict]:

@@ -1,7 +1,8 @@
 # Shared helpers: the run table (derived once from config), paths, wildcard constraints.
 import silodem
 import siloflow
-from silodem.campaign import fill_spec, fmt, run_spec, run_table
+from silodem.campaign import check_specs, fill_spec, fmt, run_spec, run_table
+from silodem.spec import SpecError
 
 # Snakemake does not track imported code: every result that depends on the engine's physics
 # gets this constant as a parameter, and the engine bumps it whenever its results change.
@@ -11,11 +12,17 @@ CASES = list(config["campaign"])
 
 
 RUNS = run_table(config)
+# Every run's spec is checked now, when the workflow is planned (snakemake -n too), not when
+# its job starts: the error names the run and the key.
+try:
+    check_specs(config)
+except SpecError as exc:
+    raise WorkflowError(str(exc)) from None
 
 
 wildcard_constraints:
     case="|".join(CASES),
-    chi=r"[0-9]+(\.[0-9]+)?",
+    chi=r"[0-9]+(\.[0-9]+)?(e-?[0-9]+)?",
     R=r"[0-9]+(\.[0-9]+)?(e-?[0-9]+)?",
     seed=r"[0-9]+",
 

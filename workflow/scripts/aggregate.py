@@ -2,10 +2,12 @@
 import logging
 
 from silodem.checkpoint import write_atomic
+from silodem.cli import logged
 from siloflow.datasets import case_dataset
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-ds = case_dataset(snakemake.input.runs, snakemake.wildcards.case, snakemake.params.annulus_width,
-                  snakemake.params.blocks)
-logging.info("%s", ds)
-write_atomic(snakemake.output.dataset, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), suffix=".nc.tmp")
+with logged(snakemake.log[0]) as log:
+    logging.basicConfig(stream=log, level=logging.INFO, format="%(asctime)s %(message)s")
+    ds = case_dataset(snakemake.input.runs, snakemake.wildcards.case, snakemake.params.annulus_width,
+                      snakemake.params.blocks)
+    logging.info("%s", ds)
+    write_atomic(snakemake.output.dataset, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), suffix=".nc.tmp")

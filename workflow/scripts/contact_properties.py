@@ -3,13 +3,15 @@ import logging
 
 import pandas as pd
 
+from silodem.cli import logged
 from silodem.impact import contact_properties
 from silodem.provenance import write_csv_atomic
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-rows = [row for case in snakemake.params.cases
-        for row in contact_properties(case, speed=snakemake.params.impact_speed,
-                                      dt_fraction=snakemake.params.dt_fraction)]
-table = pd.DataFrame(rows)
-logging.info("\n%s", table.to_string())
-write_csv_atomic(table, snakemake.output.table, config=dict(snakemake.params))
+with logged(snakemake.log[0]) as log:
+    logging.basicConfig(stream=log, level=logging.INFO, format="%(asctime)s %(message)s")
+    rows = [row for case in snakemake.params.cases
+            for row in contact_properties(case, speed=snakemake.params.impact_speed,
+                                          dt_fraction=snakemake.params.dt_fraction)]
+    table = pd.DataFrame(rows)
+    logging.info("\n%s", table.to_string())
+    write_csv_atomic(table, snakemake.output.table, config=dict(snakemake.params))

@@ -5,26 +5,28 @@ import pandas as pd
 import xarray as xr
 
 from silodem.checkpoint import load_state
+from silodem.cli import logged
 from silodem.presets import CASES
 from siloflow import figures
 from siloflow.io import read_datasets
 
-name = snakemake.rule
-out = snakemake.output.pdf
-if name == "fig1b":
-    radii = snakemake.params.campaign["A"]["orifice_radius"] if "A" in snakemake.params.campaign else []
-    figures.fig1b(out, CASES, radii)
-elif name == "fig1c":
-    fill = load_state(snakemake.input.fill, "fill")
-    figures.fig1c(out, fill.system.positions, fill.system.radii, fill.species,
-                  float(fill.system.walls[0].radius))
-else:
-    datasets = read_datasets(snakemake.input.datasets)
-    with open(snakemake.input.constants) as f:
-        constants = json.load(f)["constants"]
-    per_run = pd.read_csv(snakemake.input.per_run)
-    profile_fits = {c: xr.open_dataset(p).load() for c, p in zip(datasets, snakemake.input.profile_fits)}
-    args = {"fig2": (datasets,), "fig3": (datasets, constants), "fig4": (per_run, constants),
-            "fig5": (datasets, profile_fits), "fig6": (datasets, profile_fits),
-            "fig7": (per_run, constants), "fig8": (per_run, constants)}[name]
-    getattr(figures, name)(out, *args)
+with logged(snakemake.log[0]) as log:
+    name = snakemake.rule
+    out = snakemake.output.pdf
+    if name == "fig1b":
+        radii = snakemake.params.campaign["A"]["orifice_radius"] if "A" in snakemake.params.campaign else []
+        figures.fig1b(out, CASES, radii)
+    elif name == "fig1c":
+        fill = load_state(snakemake.input.fill, "fill")
+        figures.fig1c(out, fill.system.positions, fill.system.radii, fill.species,
+                      float(fill.system.walls[0].radius))
+    else:
+        datasets = read_datasets(snakemake.input.datasets)
+        with open(snakemake.input.constants) as f:
+            constants = json.load(f)["constants"]
+        per_run = pd.read_csv(snakemake.input.per_run)
+        profile_fits = {c: xr.open_dataset(p).load() for c, p in zip(datasets, snakemake.input.profile_fits)}
+        args = {"fig2": (datasets,), "fig3": (datasets, constants), "fig4": (per_run, constants),
+                "fig5": (datasets, profile_fits), "fig6": (datasets, profile_fits),
+                "fig7": (per_run, constants), "fig8": (per_run, constants)}[name]
+        getattr(figures, name)(out, *args)

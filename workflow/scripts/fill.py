@@ -1,11 +1,12 @@
-"""Snakemake adapter: the settled fill of one (case, chi_f, seed)."""
+"""Snakemake adapter: the settled fill of one (case, chi_f, seed); errors land in the log."""
 import silodem
 from silodem import runner
+from silodem.cli import logged
 from silodem.progress import Progress
 from silodem.spec import load_spec
 
-silodem.set_threads(snakemake.threads)
-with open(snakemake.log[0], "w") as log:
+with logged(snakemake.log[0]) as log:
+    silodem.set_threads(snakemake.threads)
     spec = load_spec(snakemake.params.spec)
     for w in spec.warnings:
         print(f"warning: {w}", file=log)

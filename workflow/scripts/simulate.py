@@ -1,11 +1,13 @@
-"""Snakemake adapter: one discharge run (the fill comes from the fill rule)."""
+"""Snakemake adapter: one discharge run (the fill comes from the fill rule); errors land in
+the log."""
 import silodem
 from silodem import runner
+from silodem.cli import logged
 from silodem.progress import Progress
 from silodem.spec import load_spec
 
-silodem.set_threads(snakemake.threads)
-with open(snakemake.log[0], "w") as log:
+with logged(snakemake.log[0]) as log:
+    silodem.set_threads(snakemake.threads)
     spec = load_spec(snakemake.params.spec)
     for w in spec.warnings:
         print(f"warning: {w}", file=log)
