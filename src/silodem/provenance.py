@@ -11,14 +11,21 @@ import numpy as np
 
 
 def git_revision(path=None) -> str:
-    """The checkout's git revision (with '-dirty' if modified), or 'unknown' outside git."""
-    cwd = pathlib.Path(path or __file__).resolve().parent
+    """Git revision (with '-dirty' if modified) of the checkout that tracks ``path`` (default:
+    this file), or 'unknown' outside git or when ``path`` is not tracked there (a package
+    copied or installed inside some other repository)."""
+    path = pathlib.Path(path or __file__).resolve()
+
+    def git(*args):
+        return subprocess.run(["git", *args], cwd=path.parent, capture_output=True, text=True, timeout=10)
     try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True,
-                             check=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=cwd,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return rev + ("-dirty" if dirty else "")
+        if git("ls-files", "--error-unmatch", "--", path.name).returncode != 0:
+            return "unknown"
+        rev = git("rev-parse", "HEAD")
+        if rev.returncode != 0:
+            return "unknown"
+        dirty = git("status", "--porcelain", "--untracked-files=no").stdout.strip()
+        return rev.stdout.strip() + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 
