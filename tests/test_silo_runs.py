@@ -215,9 +215,14 @@ def test_shared_fill_and_snapshot(tmp_path):
     assert res.returncode == 2 and "different run spec" in res.stderr
     xyz = tmp_path / "fill.xyz"
     subprocess.run(cli("snapshot", str(fill), "--out", str(xyz)), check=True)
-    lines = xyz.read_text().splitlines()
-    assert int(lines[0]) == 600 and "Properties=species:S:1:pos:R:3:radius:R:1" in lines[1]
-    assert {ln.split()[0] for ln in lines[2:]} == {"fine", "coarse"}
+    import ase.io
+    from silodem.checkpoint import load_state
+    atoms = ase.io.read(xyz)
+    f = load_state(fill, "fill")
+    assert len(atoms) == 600 and set(atoms.get_chemical_symbols()) == {"H", "He"}
+    np.testing.assert_allclose(atoms.positions, f.system.positions, rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(atoms.arrays["radius"], f.system.radii, rtol=1e-8)
+    np.testing.assert_array_equal(atoms.arrays["grain_species"], f.species)
 
 
 def test_run_summary_is_mass_consistent(binary, tmp_path):
