@@ -1,6 +1,8 @@
 """Faults a user meets: every bad input or file ends in one line 'silodem: error: ...' and an
 exit code, never a traceback; output paths and memory are checked before any work; output
-files respect the umask."""
+files respect the umask.  Fault injection: kill -9 while filling and late in a discharge,
+Ctrl-C and SIGTERM, a corrupted checkpoint, a full disk (a small tmpfs, as root): no work
+lost beyond the last checkpoint, resumed runs identical to uninterrupted ones."""
 import os
 import signal
 import subprocess
@@ -26,11 +28,14 @@ def cli(*args, **kw):
 
 
 def one_line_error(res, code=2):
-    """The process failed with ``code`` and printed one 'silodem: error:' line, no traceback."""
+    """The process failed with ``code`` and printed one 'silodem: ...' line (besides warnings
+    and progress lines), no traceback."""
+    import re
     assert res.returncode == code, res.stderr
-    assert "Traceback" not in res.stderr, res.stderr
-    errors = [ln for ln in res.stderr.splitlines() if not ln.startswith("warning:")]
-    assert len(errors) == 1 and errors[0].startswith("silodem: "), res.stderr
+    lines = res.stderr.splitlines()
+    errors = [ln for ln in lines if ln.startswith("silodem: ")]
+    other = [ln for ln in lines if not re.match(r"silodem: |warning: |\d\d:\d\d:\d\d |resuming from ", ln)]
+    assert len(errors) == 1 and not other, res.stderr
     return errors[0]
 
 
@@ -206,31 +211,169 @@ def test_output_files_respect_the_umask(tmp_path, mask, mode):
 
 
 def test_cli_outputs_respect_the_umask(spec_file, fill_file, run_file, tmp_path):
-    """The CLI's fill, run and snapshot files under umask 022 are readable by others."""
+    """The CLI's fill and run files get the test process's umask, a snapshot made under
+    umask 022 is readable by others."""
     xyz = tmp_path / "f.xyz"
     res = cli("snapshot", fill_file, "--out", xyz, preexec_fn=lambda: os.umask(0o022))
     assert res.returncode == 0, res.stderr
-    for path in (fill_file, run_file, xyz):          # the fixtures ran under the test's umask 022
-        assert path.stat().st_mode & 0o777 == 0o644, path
+    assert xyz.stat().st_mode & 0o777 == 0o644
+    mask = os.umask(0o022)
+    os.umask(mask)
+    for path in (fill_file, run_file):
+        assert path.stat().st_mode & 0o777 == 0o666 & ~mask, path
 
 
-# ---------------------------------------------------------------- Ctrl-C
-def test_ctrl_c_stops_cleanly_and_says_how_to_resume(spec_file, tmp_path):
-    """SIGINT during the discharge: exit code 130, one line naming the kept checkpoint and
-    how to resume (no numba or Python traceback); the same command resumes."""
+# ---------------------------------------------------------------- fault injection
+def comparable(path):
+    """The run file without its timing attributes (silodem.output.TIMING_ATTRS)."""
+    import xarray as xr
+    from silodem.output import TIMING_ATTRS
+    with xr.open_dataset(path) as ds:
+        ds = ds.load()
+    for key in TIMING_ATTRS:
+        ds.attrs.pop(key, None)
+    return ds
+
+
+@pytest.fixture(scope="module")
+def reference(spec_file):
+    """The uninterrupted run of TINY."""
+    out = spec_file.with_name("reference.nc")
+    runner.run(load_spec(spec_file), out)
+    return comparable(out)
+
+
+def start(spec_file, out):
+    return subprocess.Popen([sys.executable, "-m", "silodem.cli", "run", spec_file, "--out", out],
+                            stderr=subprocess.PIPE, text=True)
+
+
+def wait_for(proc, ready, what, timeout=300):
+    deadline = time.monotonic() + timeout
+    while not ready():
+        assert proc.poll() is None, f"the run ended before {what}: {proc.stderr.read()}"
+        assert time.monotonic() < deadline, f"timed out waiting for {what}"
+        time.sleep(0.02)
+
+
+@pytest.mark.parametrize("point", ["fill", "third checkpoint"])
+def test_kill9_anywhere_resumes_to_the_same_file(spec_file, reference, tmp_path, point):
+    """kill -9 while filling (nothing kept: the run starts again) and after the third
+    checkpoint (test_silo_runs kills after the first): the same command ends with the file of
+    an uninterrupted run (apart from timing attributes)."""
+    import xarray as xr
     out = tmp_path / "r.nc"
     ckpt = runner.checkpoint_path(out)
-    proc = subprocess.Popen([sys.executable, "-m", "silodem.cli", "run", spec_file, "--out", out, "--quiet"],
-                            stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 300
-    while not ckpt.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert proc.poll() is None, "the run ended before it could be interrupted"
+    proc = start(spec_file, out)
+    if point == "fill":
+        wait_for(proc, lambda: "fill t=" in proc.stderr.readline(), "the fill")
+        assert not ckpt.exists()
+    else:
+        stamps = set()
+
+        def written():
+            if ckpt.exists():
+                stamps.add(ckpt.stat().st_mtime_ns)
+            return len(stamps) >= 3
+        wait_for(proc, written, point)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    proc.stderr.close()
+    assert not out.exists() and ckpt.exists() == (point != "fill")
+    res = cli("run", spec_file, "--out", out)
+    assert res.returncode == 0, res.stderr
+    assert ("resuming from" in res.stderr) == (point != "fill")
+    assert not ckpt.exists()
+    xr.testing.assert_identical(reference, comparable(out))
+
+
+def test_ctrl_c_while_filling_keeps_nothing_and_says_so(spec_file, tmp_path):
+    """SIGINT during the fill of a run: exit 130, no checkpoint, one line saying so."""
+    out = tmp_path / "r.nc"
+    proc = start(spec_file, out)
+    wait_for(proc, lambda: "fill t=" in proc.stderr.readline(), "the fill")
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
-    res = subprocess.CompletedProcess(proc.args, proc.returncode, "", err)
-    line = one_line_error(res, code=130)
-    assert line.startswith("silodem: interrupted: the last checkpoint") and "run the same command again" in line
-    assert ckpt.exists() and not out.exists()
-    res = cli("run", spec_file, "--out", out)
-    assert res.returncode == 0 and "resuming from" in res.stderr
+    line = one_line_error(subprocess.CompletedProcess(proc.args, proc.returncode, "", err), code=130)
+    assert "no checkpoint was written yet" in line and "the same command starts afresh" in line
+    assert not runner.checkpoint_path(out).exists()
+
+
+def test_ctrl_c_and_sigterm_resume_to_the_same_file(spec_file, reference, tmp_path):
+    """SIGINT then SIGTERM (a batch system's time limit) during the discharge: each writes a
+    checkpoint at the next chunk boundary (exit 130, 143); the resumed run is identical."""
+    import xarray as xr
+    out = tmp_path / "r.nc"
+    ckpt = runner.checkpoint_path(out)
+    for sig, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
+        ckpt_before = ckpt.stat().st_mtime_ns if ckpt.exists() else None
+        proc = start(spec_file, out)
+        wait_for(proc, lambda: ckpt.exists() and ckpt.stat().st_mtime_ns != ckpt_before, "a checkpoint")
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+        line = one_line_error(subprocess.CompletedProcess(proc.args, proc.returncode, "", err), code=code)
+        assert "is kept: run the same command again to resume" in line
+    res = cli("run", spec_file, "--out", out, "--quiet")
+    assert res.returncode == 0, res.stderr
+    xr.testing.assert_identical(reference, comparable(out))
+
+
+def test_corrupted_checkpoint_is_named_with_what_to_do(spec_file, tmp_path):
+    """A checkpoint with bytes flipped inside (CRC error) is refused in one line with the
+    advice to delete it or start afresh."""
+    out = tmp_path / "r.nc"
+    ckpt = runner.checkpoint_path(out)
+    proc = start(spec_file, out)
+    wait_for(proc, ckpt.exists, "a checkpoint")
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    proc.stderr.close()
+    data = bytearray(ckpt.read_bytes())
+    data[len(data) // 2: len(data) // 2 + 64] = bytes(64)
+    ckpt.write_bytes(bytes(data))
+    line = one_line_error(cli("run", spec_file, "--out", out))
+    assert f"{ckpt} is not a usable silodem checkpoint file" in line and "delete it or start afresh" in line
+
+
+def test_full_disk_keeps_the_previous_checkpoint(spec_file, reference, tmp_path):
+    """On a small tmpfs filled up after the first checkpoint: later checkpoints fail with a
+    warning and the previous one is kept intact; the final write fails with one error naming
+    the kept checkpoint; with space again the same run resumes to the uninterrupted file."""
+    import io
+    import xarray as xr
+    from silodem.checkpoint import load_state
+    from silodem.progress import Progress
+    disk = tmpfs(tmp_path / "disk", "16m")
+    try:
+        out = disk / "r.nc"
+        ckpt = runner.checkpoint_path(out)
+        filler = disk / "filler"
+
+        class FillDisk(Progress):
+            """Fills the disk once the first checkpoint is on it."""
+            def update(self, text, force=False):
+                if ckpt.exists() and not filler.exists():
+                    self.first = ckpt.read_bytes()
+                    with open(filler, "wb") as f:
+                        try:
+                            while True:
+                                f.write(bytes(1 << 16))
+                                f.flush()
+                        except OSError:
+                            pass
+
+        stream = io.StringIO()
+        progress = FillDisk(stream=stream, quiet=True)
+        spec = load_spec(spec_file)
+        with pytest.raises(runner.OutputError, match=f"could not write the run file {out} .*the last checkpoint "
+                                                     f"{ckpt} .* is kept: run the same command again"):
+            runner.run(spec, out, progress=progress)
+        assert "could not write the checkpoint" in stream.getvalue() and "the previous one" in stream.getvalue()
+        assert ckpt.read_bytes() == progress.first and not out.exists()
+        load_state(ckpt, "checkpoint", spec.digest())
+        assert sorted(p.name for p in disk.iterdir()) == ["filler", "r.nc.checkpoint"]   # no temporary left
+        filler.unlink()
+        runner.run(spec, out)
+        xr.testing.assert_identical(reference, comparable(out))
+    finally:
+        subprocess.run(["umount", "-l", disk], check=False)
