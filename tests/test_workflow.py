@@ -197,3 +197,46 @@ def test_job_errors_land_in_their_log(tmp_path):
     assert res.returncode != 0
     log = (work / "results/logs/fill/B_chi0_s1.log").read_text()
     assert "silodem: error: the fill did not settle within fill.max_time = 0.001 s" in log, log
+
+
+def test_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
+    """The workflow killed with SIGKILL (its whole process group) while the second of two
+    runs is past its first checkpoint: after 'snakemake --unlock' the same command neither
+    refills nor reruns the finished run, and the killed one resumes from its checkpoint."""
+    import os
+    import signal
+    import time
+    import yaml
+    work = _copy(tmp_path)
+    config = yaml.safe_load((work / "config/ci.yaml").read_text())
+    config["campaign"]["A"] = {"silo_radius": 0.012, "fill_height": 0.015, "chi_f": [1.0],
+                               "orifice_radius": [0.0045, 0.005]}
+    config["run"] = {"discharge": {"transient_time": 0.02, "steady_crossings": 150, "max_time": 1.0},
+                     "checkpoint": {"interval_wall_s": 0.3}}
+    (work / "tiny.yaml").write_text(yaml.safe_dump(config))
+    runs = [work / f"results/runs/A/chi1_R{R}_s1.nc" for R in ("0.0045", "0.005")]
+    args = ["snakemake", *[str(p.relative_to(work)) for p in runs], "--cores", "1", "--configfile", "tiny.yaml"]
+    with open(tmp_path / "first.log", "w") as out:
+        proc = subprocess.Popen(args, cwd=work, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+
+    def second_started():
+        done = [p for p in runs if p.exists()]
+        return len(done) == 1 and any(p.with_name(p.name + ".checkpoint").exists() for p in runs if p not in done)
+    deadline = time.monotonic() + 600
+    while not second_started():
+        assert proc.poll() is None, (tmp_path / "first.log").read_text()
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = next(p for p in runs if p.exists())
+    killed = next(p for p in runs if p is not done)
+    stamps = {p: p.stat().st_mtime_ns for p in [done, work / "results/fills/A/chi1_s1.fill"]}
+    assert subprocess.run(["snakemake", "--unlock", "--cores", "1", "--configfile", "tiny.yaml"], cwd=work,
+                          capture_output=True).returncode == 0
+    res = subprocess.run(args, cwd=work, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert killed.exists() and {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    assert "rule fill" not in res.stdout + res.stderr
+    log = work / f"results/logs/simulate/A_chi1_R{killed.name.split('_R')[1].split('_s')[0]}_s1.log"
+    assert "resuming from" in log.read_text()
