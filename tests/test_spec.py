@@ -123,6 +123,9 @@ def test_yaml_errors_name_the_file_and_line(tmp_path):
         load_spec(p)
     with pytest.raises(SpecError, match="override 'chi_f={0.5' line 1"):
         load_spec({"n_particles": 2000}, ["chi_f={0.5"])
+    p.write_bytes(bytes(range(128, 256)))
+    with pytest.raises(SpecError, match=f"run spec {p} cannot be read as text"):
+        load_spec(p)
 
 
 def test_orifice_narrower_than_the_fine_grains_is_refused():

@@ -169,7 +169,11 @@ def load_spec(source=None, overrides=()) -> RunSpec:
         path = pathlib.Path(source)
         if not path.is_file():
             raise SpecError(f"run spec file {path} not found")
-        data = read_yaml(path.read_text(), f"run spec {path}") or {}
+        try:
+            text = path.read_text()
+        except (OSError, UnicodeDecodeError) as exc:
+            raise SpecError(f"run spec {path} cannot be read as text: {exc}") from None
+        data = read_yaml(text, f"run spec {path}") or {}
         if not isinstance(data, dict):
             raise SpecError(f"run spec {path} must be a YAML mapping, got {type(data).__name__}")
     for text in overrides:
