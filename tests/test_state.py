@@ -120,7 +120,8 @@ def test_version_kind_and_spec_are_checked_on_load(spec, fill_file, tmp_path):
 
 @pytest.mark.parametrize("value, kind", [({1, 2}, "builtins.set"), (object(), "builtins.object"),
                                          (np.array([None]), "dtype object"), ({1: 2}, "dict key 1"),
-                                         (lambda: 0, "builtins.function")])
+                                         (lambda: 0, "builtins.function"),
+                                         ({"a": {"b": np.ones(1)}, "a.b": np.ones(1)}, "two arrays")])
 def test_unsupported_attribute_fails_at_save_time_naming_it(spec, fill_file, tmp_path, value, kind):
     """A new attribute of a type the format cannot store fails when saving, naming its path
     and type, instead of being dropped; nothing is written."""

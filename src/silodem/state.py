@@ -60,7 +60,7 @@ class _Encoder:
                                         "the state format does not keep shared references")
 
     def encode(self, obj, path):
-        if obj is None or isinstance(obj, (bool, str)) or type(obj) in (int, float):
+        if obj is None or type(obj) in (bool, int, float, str):
             return obj
         if isinstance(obj, (np.ndarray, np.generic)):
             a = np.asarray(obj)
@@ -69,6 +69,9 @@ class _Encoder:
                                             "(numeric, boolean, string and datetime dtypes only)")
             if isinstance(obj, np.ndarray):
                 self._once(obj, path)
+            if path in self.arrays:
+                raise UnsupportedStateError(f"{path}: two arrays would be stored under this name "
+                                            "(a dict key holding '.' or '[')")
             self.arrays[path] = a
             return {"array": path, "scalar": isinstance(obj, np.generic)}
         if type(obj) in (list, tuple):
