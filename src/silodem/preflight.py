@@ -39,23 +39,40 @@ def memory_estimate(n_particles: int) -> int:
 
 def available_memory() -> int | None:
     """Memory [bytes] this process may still use: MemAvailable, or less under a cgroup limit
-    (a SLURM job's --mem); None where it cannot be read."""
+    (a SLURM job's --mem); None where neither can be read."""
     avail = None
     try:
         for line in pathlib.Path("/proc/meminfo").read_text().splitlines():
             if line.startswith("MemAvailable:"):
                 avail = int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        cg = pathlib.Path("/sys/fs/cgroup")
-        limit = (cg / "memory.max").read_text().strip()
-        if limit != "max":
-            free = int(limit) - int((cg / "memory.current").read_text())
-            avail = free if avail is None else min(avail, free)
     except (OSError, ValueError):
         pass
-    return avail
+    free = _cgroup_free()
+    return free if avail is None else avail if free is None else min(avail, free)
+
+
+def _cgroup_free() -> int | None:
+    """Bytes left under this process's cgroup memory limit (v2 or v1), None without one."""
+    try:
+        entries = [line.split(":", 2) for line in pathlib.Path("/proc/self/cgroup").read_text().splitlines()]
+    except OSError:
+        return None
+    root = pathlib.Path("/sys/fs/cgroup")
+    for _, controllers, rel in entries:
+        if controllers == "":
+            folder, limit_name, usage_name = root / rel.lstrip("/"), "memory.max", "memory.current"
+        elif "memory" in controllers.split(","):
+            folder, limit_name, usage_name = (root / "memory" / rel.lstrip("/"), "memory.limit_in_bytes",
+                                              "memory.usage_in_bytes")
+        else:
+            continue
+        try:
+            limit = (folder / limit_name).read_text().strip()
+            if limit != "max":
+                return int(limit) - int((folder / usage_name).read_text())
+        except (OSError, ValueError):
+            continue
+    return None
 
 
 def check_memory(n_particles: int) -> None:
