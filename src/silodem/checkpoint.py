@@ -14,9 +14,6 @@ import tempfile
 
 from . import state
 
-KINDS = ("fill", "checkpoint")
-
-
 class StateFileError(ValueError):
     """A fill or checkpoint file that cannot be used here (unreadable, other kind, other spec)."""
 
