@@ -14,6 +14,7 @@ import tempfile
 
 from . import state
 
+
 class StateFileError(ValueError):
     """A fill or checkpoint file that cannot be used here (unreadable, other kind, other spec)."""
 
