@@ -139,3 +139,104 @@ def test_fine_fraction_claim_ignores_the_rim_band_only():
                                         "B": _fine_fraction_dataset([3], r_f=5e-3, r_c=12.5e-3, R=0.075)},
                             {}, claims)
     assert other[0].startswith("PASS fine fraction") and "B inside 13.4" in other[0], other
+
+
+def _copy(tmp_path):
+    work = tmp_path / "wf"
+    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    return work
+
+
+@pytest.mark.parametrize("edit, pattern", [
+    (lambda c: c["run"]["discharge"].update(steady_crosings=300),
+     "the run spec of case=A chi_f=0 R=0.0065 seed=1 is invalid: unknown key 'discharge.steady_crosings'"),
+    (lambda c: c["campaign"]["A"]["orifice_radius"].append(0.018),
+     "the run spec of case=A chi_f=0 R=0.018 seed=1 is invalid: 'orifice_radius' = 0.018 m must be smaller "
+     "than 'silo_radius' = 0.018 m"),
+])
+def test_run_specs_are_checked_when_the_workflow_is_planned(tmp_path, edit, pattern):
+    """A typo inside 'run:' or an orifice as wide as the silo fails 'snakemake -n' (and a real
+    run before any job, so no fill runs first), naming the run and the key."""
+    import yaml
+    work = _copy(tmp_path)
+    config = yaml.safe_load((work / "config/ci.yaml").read_text())
+    edit(config)
+    (work / "bad.yaml").write_text(yaml.safe_dump(config))
+    for dry in (["-n"], []):
+        res = snakemake(*dry, "--cores", "1", "--configfile", "bad.yaml", cwd=work)
+        assert res.returncode != 0 and pattern in res.stdout + res.stderr, res.stdout + res.stderr
+    assert not (work / "results").exists()
+
+
+def test_exact_run_names_never_collide():
+    """Orifice radii (or chi_f) that differ past the sixth digit get their own run paths
+    (they shared one and a run was silently dropped), and the path gives back the exact value;
+    the shipped configs keep their paths."""
+    import yaml
+    from silodem.campaign import fmt, run_table
+    config = {"campaign": {"A": {"chi_f": [0.5, 0.50000001], "orifice_radius": [0.0123456, 0.01234561]}},
+              "seeds": [1]}
+    table = run_table(config)
+    assert len({(r["chi"], r["R"]) for r in table}) == 4
+    assert {float(r["R"]) for r in table} == {0.0123456, 0.01234561}
+    assert fmt(1.0) == "1" and fmt(0.0875) == "0.0875" and fmt(1e-5) == "1e-05"
+    for name in ("config", "ci", "paper"):
+        for case in yaml.safe_load((ROOT / f"config/{name}.yaml").read_text())["campaign"].values():
+            assert all(fmt(x) == f"{x:g}" for x in case["chi_f"] + case["orifice_radius"])
+
+
+def test_job_errors_land_in_their_log(tmp_path):
+    """A job that fails at run time (here a fill that cannot settle within fill.max_time) has
+    its error in its log file, which was left empty before."""
+    import yaml
+    work = _copy(tmp_path)
+    config = yaml.safe_load((work / "config/ci.yaml").read_text())
+    config["run"]["fill"] = {"max_time": 0.001}
+    (work / "bad.yaml").write_text(yaml.safe_dump(config))
+    res = snakemake("results/fills/B/chi0_s1.fill", "--cores", "1", "--configfile", "bad.yaml", cwd=work)
+    assert res.returncode != 0
+    log = (work / "results/logs/fill/B_chi0_s1.log").read_text()
+    assert "silodem: error: the fill did not settle within fill.max_time = 0.001 s" in log, log
+
+
+def test_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
+    """The workflow killed with SIGKILL (its whole process group) while the second of two
+    runs is past its first checkpoint: after 'snakemake --unlock' the same command neither
+    refills nor reruns the finished run, and the killed one resumes from its checkpoint."""
+    import os
+    import signal
+    import time
+    import yaml
+    work = _copy(tmp_path)
+    config = yaml.safe_load((work / "config/ci.yaml").read_text())
+    config["campaign"]["A"] = {"silo_radius": 0.012, "fill_height": 0.015, "chi_f": [1.0],
+                               "orifice_radius": [0.0045, 0.005]}
+    config["run"] = {"discharge": {"transient_time": 0.02, "steady_crossings": 150, "max_time": 1.0},
+                     "checkpoint": {"interval_wall_s": 0.3}}
+    (work / "tiny.yaml").write_text(yaml.safe_dump(config))
+    runs = [work / f"results/runs/A/chi1_R{R}_s1.nc" for R in ("0.0045", "0.005")]
+    args = ["snakemake", *[str(p.relative_to(work)) for p in runs], "--cores", "1", "--configfile", "tiny.yaml"]
+    with open(tmp_path / "first.log", "w") as out:
+        proc = subprocess.Popen(args, cwd=work, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+
+    def second_started():
+        done = [p for p in runs if p.exists()]
+        return len(done) == 1 and any(p.with_name(p.name + ".checkpoint").exists() for p in runs if p not in done)
+    deadline = time.monotonic() + 600
+    while not second_started():
+        assert proc.poll() is None, (tmp_path / "first.log").read_text()
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = next(p for p in runs if p.exists())
+    killed = next(p for p in runs if p is not done)
+    stamps = {p: p.stat().st_mtime_ns for p in [done, work / "results/fills/A/chi1_s1.fill"]}
+    assert subprocess.run(["snakemake", "--unlock", "--cores", "1", "--configfile", "tiny.yaml"], cwd=work,
+                          capture_output=True).returncode == 0
+    res = subprocess.run(args, cwd=work, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert killed.exists() and {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    assert "rule fill" not in res.stdout + res.stderr
+    log = work / f"results/logs/simulate/A_chi1_R{killed.name.split('_R')[1].split('_s')[0]}_s1.log"
+    assert "resuming from" in log.read_text()

@@ -1,26 +1,31 @@
-"""Provenance of every output file (config, versions, git revision) and atomic writes."""
+"""Provenance of every output file (config, versions, git revision) and CSV tables carrying it."""
 from __future__ import annotations
 
 import json
-import os
 import pathlib
 import platform
 import subprocess
-import tempfile
 
 import numba
 import numpy as np
 
 
 def git_revision(path=None) -> str:
-    """The checkout's git revision (with '-dirty' if modified), or 'unknown' outside git."""
-    cwd = pathlib.Path(path or __file__).resolve().parent
+    """Git revision (with '-dirty' if modified) of the checkout that tracks ``path`` (default:
+    this file), or 'unknown' outside git or when ``path`` is not tracked there (a package
+    copied or installed inside some other repository)."""
+    path = pathlib.Path(path or __file__).resolve()
+
+    def git(*args):
+        return subprocess.run(["git", *args], cwd=path.parent, capture_output=True, text=True, timeout=10)
     try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True,
-                             check=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=cwd,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return rev + ("-dirty" if dirty else "")
+        if git("ls-files", "--error-unmatch", "--", path.name).returncode != 0:
+            return "unknown"
+        rev = git("rev-parse", "HEAD")
+        if rev.returncode != 0:
+            return "unknown"
+        dirty = git("status", "--porcelain", "--untracked-files=no").stdout.strip()
+        return rev.stdout.strip() + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 
@@ -36,16 +41,12 @@ def provenance(config=None) -> dict:
 
 def write_csv_atomic(table, path, config=None) -> None:
     """Write a pandas table as CSV with '# key: value' provenance lines on top, atomically
-    (a temporary file in the same folder, then a rename): a killed job leaves no half file."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
+    (silodem.checkpoint.write_atomic): a killed job leaves no half file."""
+    from .checkpoint import write_atomic
+
+    def write(tmp):
+        with open(tmp, "w") as f:
             for key, value in provenance(config).items():
                 f.write(f"# {key}: {value}\n")
             table.to_csv(f, index=False)
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, write)
