@@ -66,6 +66,64 @@ def test_checker_fails_on_a_wrong_constant():
     assert any(ln.startswith("FAIL W increases with chi_f") for ln in lines)
 
 
+def test_claims_without_data_fail():
+    """A claim with nothing to check is a FAIL, not a PASS: no radius with two chi_f (or only
+    NaN flow rates), no dataset of a listed case, no annulus with enough crossings inside
+    r = R - r_c."""
+    import pandas as pd
+    from siloflow.checks import check_constants
+    claims = {"w_increases_with_chi_f": True, "fine_fraction_max_pull": 4.0, "fine_fraction_cases": ["A"]}
+    empty = pd.DataFrame(columns=["case", "R", "chi_f", "W", "W_err"])
+    lines = check_constants({}, empty, {}, {}, claims)
+    assert len(lines) == 2 and all(ln.startswith("FAIL") for ln in lines), lines
+    assert "not checked" in lines[0] and "no annulus" in lines[1] and "case(s) A" in lines[1]
+    one_chi = pd.DataFrame({"case": ["A", "A"], "R": [0.01, 0.02], "chi_f": [0.5, 0.5],
+                            "W": [0.05, 0.1], "W_err": [0.001, 0.001]})
+    nan_w = pd.DataFrame({"case": ["A"] * 2, "R": [0.01] * 2, "chi_f": [0.0, 1.0],
+                          "W": [0.05, float("nan")], "W_err": [0.001, float("nan")]})
+    for per_run in (one_chi, nan_w):
+        (line,) = check_constants({}, per_run, {}, {}, {"w_increases_with_chi_f": True})
+        assert line.startswith("FAIL W increases with chi_f: not checked"), line
+    sparse = _fine_fraction_dataset([], n=19)          # below the 20 crossings an annulus needs
+    (line,) = check_constants({}, empty, {"A": sparse}, {}, {"fine_fraction_max_pull": 4.0})
+    assert line.startswith("FAIL fine fraction") and "no annulus" in line, line
+
+
+def _run_checker(tmp_path, constants, bands):
+    """workflow/scripts/check_constants.py in a subprocess, with the snakemake object it gets
+    from Snakemake; returns the CompletedProcess."""
+    import json
+    import sys
+    import pandas as pd
+    (tmp_path / "constants.json").write_text(json.dumps({"constants": constants}))
+    pd.DataFrame(columns=["case", "R", "chi_f", "W", "W_err"]).to_csv(tmp_path / "per_run.csv", index=False)
+    driver = tmp_path / "driver.py"
+    driver.write_text(
+        "import runpy, types\n"
+        "ns = types.SimpleNamespace\n"
+        f"snakemake = ns(input=ns(constants={str(tmp_path / 'constants.json')!r}, "
+        f"per_run={str(tmp_path / 'per_run.csv')!r}, datasets=[]), params=ns(bands={bands!r}, claims={{}}), "
+        f"log=[{str(tmp_path / 'check.log')!r}], output=ns(report={str(tmp_path / 'check.txt')!r}))\n"
+        f"runpy.run_path({str(ROOT / 'workflow/scripts/check_constants.py')!r}, "
+        "init_globals={'snakemake': snakemake})\n")
+    return subprocess.run([sys.executable, str(driver)], capture_output=True, text=True, timeout=120)
+
+
+def test_checker_script_exits_non_zero_naming_the_constant(tmp_path):
+    """The workflow's check job on a wrong constants file exits non-zero, names the failing
+    constant with its value and band, and writes no report; on a good one it exits 0."""
+    bands = {"phi_inf": [0.3, 0.75], "alpha": [3, 14]}
+    bad = _run_checker(tmp_path, {"phi_inf": {"value": 0.9, "error": 0.01}, "alpha": {"value": 8.0, "error": 1.0}},
+                       bands)
+    assert bad.returncode != 0
+    assert "FAIL phi_inf = 0.9 +- 0.01, band [0.3, 0.75]" in bad.stderr and "alpha" not in bad.stderr, bad.stderr
+    assert not (tmp_path / "check.txt").exists()
+    good = _run_checker(tmp_path, {"phi_inf": {"value": 0.6, "error": 0.01}, "alpha": {"value": 8.0, "error": 1.0}},
+                        bands)
+    assert good.returncode == 0, good.stderr
+    assert (tmp_path / "check.txt").read_text().count("PASS") == 2
+
+
 def test_ci_campaign_end_to_end(tmp_path):
     """The CI campaign on a fresh copy: every rule runs, every figure and constant is
     produced, the constants check passes; then '-R fit' refits without resimulating and a

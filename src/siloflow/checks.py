@@ -19,7 +19,7 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
     coarse grain's centre cannot cross within r_c of the rim (it would overlap it), so that band
     holds fines only by geometry, not by segregation, and the interior is depleted in turn
     where the band is a large part of the orifice (case B); every case's largest pulls, inside
-    and in the rim band, are reported.
+    and in the rim band, are reported.  A claim without data to check fails.
     """
     out = []
     for name, (low, high) in bands.items():
@@ -33,13 +33,15 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
         worst = None
         for (case, R), g in per_run.groupby(["case", "R"]):
             g = g.groupby("chi_f").agg(W=("W", "mean"), W_err=("W_err", "mean")).sort_index()
+            g = g[np.isfinite(g.W) & np.isfinite(g.W_err)]
             drop = g.W.diff().values[1:] / np.hypot(g.W_err.values[1:], g.W_err.values[:-1])
             if drop.size and (worst is None or drop.min() < worst[0]):
                 worst = (float(drop.min()), case, R)
-        ok = worst is None or worst[0] > -2
-        out.append(f"{'PASS' if ok else 'FAIL'} W increases with chi_f: smallest step "
-                   f"{worst[0] if worst else float('nan'):.2f} sigma (case {worst[1] if worst else '-'}, "
-                   f"R = {worst[2] if worst else float('nan'):g} m), must be > -2")
+        if worst is None:
+            out.append("FAIL W increases with chi_f: not checked, no orifice radius has steady runs at two chi_f")
+        else:
+            out.append(f"{'PASS' if worst[0] > -2 else 'FAIL'} W increases with chi_f: smallest step "
+                       f"{worst[0]:.2f} sigma (case {worst[1]}, R = {worst[2]:g} m), must be > -2")
     if "max_velocity_spread" in claims:
         spreads = {k: v["value"] for k, v in constants.items() if k.startswith("velocity_spread_")}
         worst = max(spreads.values()) if spreads else float("nan")
@@ -60,9 +62,12 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
                     worst[case, band] = float(pull.where(where).max())
                     shown.append(f"{case} {band} {worst[case, band]:.2f}")
         inner = [worst[c, "inside"] for c in checked if (c, "inside") in worst]
-        ok = not inner or max(inner) <= claims["fine_fraction_max_pull"]
+        unchecked = [c for c in checked if (c, "inside") not in worst]
+        ok = not unchecked and max(inner) <= claims["fine_fraction_max_pull"]
         out.append(f"{'PASS' if ok else 'FAIL'} fine fraction uniform across the orifice: largest pull "
                    f"{max(inner) if inner else float('nan'):.2f} sigma inside r = R - r_c of case(s) "
                    f"{', '.join(checked)}, must be <= {claims['fine_fraction_max_pull']} "
-                   f"(all: {'; '.join(shown) or '-'})")
+                   f"(all: {'; '.join(shown) or '-'})"
+                   + (f"; no annulus with >= 20 crossings inside r = R - r_c in case(s) {', '.join(unchecked)}"
+                      if unchecked else ""))
     return out
