@@ -190,7 +190,7 @@ def test_fits_reject_bad_input():
 def test_phi_profile_fit_ignores_the_band_coarse_grains_cannot_cross():
     """Within r_c of the rim the centre-based phi(r) of a mixture holds fines only and drops
     by geometry; the profile fits use the annuli inside r = R - r_c and still recover
-    nu = 4 and phi_c, however precisely that drop is measured."""
+    nu = 4 and each run's phi_c, however precisely that drop is measured."""
     import figure_data
     from siloflow.constants import fit_all
     ds = figure_data.case_dataset("B")
@@ -201,4 +201,54 @@ def test_phi_profile_fit_ignores_the_band_coarse_grains_cannot_cross():
     _, per_run, _ = fit_all({"B": ds})
     mixed = per_run[(per_run.chi_f < 1) & np.isfinite(per_run.nu)]
     assert len(mixed) >= 4
-    np.testing.assert_allclose(mixed.nu, 4.0, rtol=0.02)
+    # noise-free profiles: the fit is exact up to the optimiser's tolerance (1e-8 relative)
+    np.testing.assert_allclose(mixed.nu, 4.0, rtol=1e-6)
+    np.testing.assert_allclose(mixed.phi_c, mixed.apply(_truth_phi_c, axis=1), rtol=1e-6)
+
+
+def _truth_phi_c(row):
+    """phi_c of a run of tests/figure_data.py: Eq. 7 at R' times the run's wobble, over Omega."""
+    import figure_data
+    wobble = 1 + 0.01 * (row.seed - 1.5) + 0.005 * math.sin(7 * row.R / row.r_e)
+    return models.collapse_eq7(row.R / row.r_e) * wobble / figure_data.OMEGA
+
+
+def test_fit_all_recovers_the_constants_of_a_synthetic_campaign():
+    """fit_all on the two synthetic cases of tests/figure_data.py (W from Eq. 8 with the
+    paper's phi_inf, alpha and a <= 1.5 % wobble, 1 % errors; profiles with a = 1/2,
+    gamma = 1 +- 0.005, nu = 4, exact Omega phi_c) recovers phi_inf, alpha, a, gamma, nu and
+    Omega within 3 of their errors, with R' = R / r_e, r_e = chi_f r_f + (1 - chi_f) r_c,
+    Omega phi_c = W / (rho pi sqrt(g) R^(5/2)) and the bulk check on R_S; with W replaced by
+    Beverloo's law in D = 2 R and d = 2 r_e (C = 0.58, k = 1.5, rho_B = rho phi_B, no noise)
+    it returns C and k exactly."""
+    import figure_data
+    from siloflow.constants import fit_all
+    datasets = figure_data.datasets()
+    constants, per_run, _ = fit_all(datasets)
+    truth = {"phi_inf": PUBLISHED["phi_inf"], "alpha": PUBLISHED["alpha"], "velocity_exponent": 0.5,
+             "gamma": 1.0, "nu": 4.0, "Omega": figure_data.OMEGA}
+    for name, value in truth.items():
+        c = constants[name]
+        assert 0 < c["error"] < 0.05 * value, (name, c)      # an error that can fail the next line
+        assert abs(c["value"] - value) < 3 * c["error"], (name, c, value)
+    assert len(per_run) == 2 * 3 * 3 * 2 - 2                 # every run but the two NaN ones
+    for case, p in figure_data.CASES.items():
+        s = per_run[per_run.case == case]
+        np.testing.assert_allclose(s.r_e, s.chi_f * p["r_f"] + (1 - s.chi_f) * p["r_c"], rtol=1e-12)
+        np.testing.assert_allclose(s.R_prime, s.R / s.r_e, rtol=1e-12)
+    np.testing.assert_allclose(per_run.omega_phi_c, per_run.W / (per_run.rho * math.pi * math.sqrt(G) * per_run.R**2.5),
+                               rtol=1e-12)
+    # the synthetic profiles carry the run's exact phi_c: omega_phi_c = Omega phi_c (Eq. 6)
+    np.testing.assert_allclose(per_run.omega_phi_c, figure_data.OMEGA * per_run.apply(_truth_phi_c, axis=1),
+                               rtol=1e-12)
+    np.testing.assert_allclose(per_run.bulk_check, 0.0, atol=1e-12)   # v_S = W / (rho phi_B pi R_S^2)
+    bev = {}
+    for case, ds in datasets.items():
+        ds = ds.copy(deep=True)
+        D = (2 * ds.R).broadcast_like(ds.W).transpose(*ds.W.dims)
+        ds["W"] = ds.W.dims, models.beverloo(D.values, 0.58, 1.5, (ds.rho * ds.phi_B).values, 2 * ds.r_e.values)
+        ds["W_err"] = 0.01 * ds.W
+        bev[case] = ds
+    constants, _, _ = fit_all(bev)
+    assert constants["beverloo_C"]["value"] == pytest.approx(0.58, rel=1e-6)
+    assert constants["beverloo_k"]["value"] == pytest.approx(1.5, rel=1e-6)
