@@ -112,17 +112,75 @@ def test_sphere_seated_in_orifice_is_held(mu):
 
 
 def test_small_sphere_falls_through_orifice():
-    """A sphere smaller than the orifice, dropped above its centre, falls through untouched
-    and its crossing of z = 0 is logged once, downward, at the free-fall time and speed."""
-    h = 5e-3
-    sim = System([[0, 0, h]], [R], [RHO], walls=[Cylinder(0.02), OrificePlate(orifice_radius=3e-3)],
-                 crossing_plane_z=0.0)
+    """A sphere smaller than the orifice, dropped off the axis with a horizontal velocity,
+    falls through untouched and its crossing of z = 0 is logged once, downward, at the
+    free-fall time, with the centre interpolated to the crossing (x0 + vx t, exact for the
+    straight drift of a step) and its velocity; one thrown up from below the plate crosses
+    upward, then downward, at the two roots of z0 + v0 t - g t^2 / 2 = 0."""
+    h, x0, v0 = 5e-3, np.array([0.5e-3, -0.3e-3]), np.array([0.02, 0.01])
+    sim = System([[*x0, h]], [R], [RHO], velocities=[[*v0, 0.0]],
+                 walls=[Cylinder(0.02), OrificePlate(orifice_radius=3e-3)], crossing_plane_z=0.0)
     sim.step(int(0.05 / sim.dt))
     assert sim.positions[0, 2] < -R and sim.positions[0, 2] == pytest.approx(h - 0.5 * G * sim.time**2, rel=1e-9)
     ev = sim.pop_crossings()
     assert ev["particle"].tolist() == [0] and ev["direction"].tolist() == [-1]
-    assert ev["t"][0] == pytest.approx(math.sqrt(2 * h / G), rel=1e-9)
+    t_c = math.sqrt(2 * h / G)
+    assert ev["t"][0] == pytest.approx(t_c, rel=1e-9)
+    # the centre at the crossing: off by vx dt ~ 1e-7 m if taken at a step's end
+    assert ev["x"][0] == pytest.approx(x0[0] + v0[0] * t_c, abs=1e-11)
+    assert ev["y"][0] == pytest.approx(x0[1] + v0[1] * t_c, abs=1e-11)
+    assert (ev["vx"][0], ev["vy"][0]) == (pytest.approx(v0[0], rel=1e-12), pytest.approx(v0[1], rel=1e-12))
     assert ev["vz"][0] == pytest.approx(-math.sqrt(2 * G * h), rel=1e-3)   # half-step velocity
+    z0, w0 = -4e-3, 0.5
+    up = System([[0, 0, z0]], [R], [RHO], velocities=[[0, 0, w0]],
+                walls=[Cylinder(0.02), OrificePlate(orifice_radius=3e-3)], crossing_plane_z=0.0)
+    up.step(int(0.12 / up.dt))
+    ev = up.pop_crossings()
+    assert ev["direction"].tolist() == [1, -1]
+    root = math.sqrt(w0**2 + 2 * G * z0)
+    np.testing.assert_allclose(ev["t"], [(w0 - root) / G, (w0 + root) / G], rtol=1e-8)
+    np.testing.assert_allclose(ev["vz"], [root, -root], rtol=1e-3)          # half-step velocities
+
+
+def rim_geometry(centre, hole):
+    """(overlap [m], unit normal from the nearest rim point to the centre) of a sphere of
+    radius R whose centre lies inside the hole, above the plate."""
+    rho = math.hypot(centre[0], centre[1])
+    rim = np.array([hole * centre[0] / rho, hole * centre[1] / rho, 0.0])
+    d = np.linalg.norm(centre - rim)
+    return R - d, (centre - rim) / d
+
+
+def test_rim_contact_force():
+    """The rim is an edge contact at the rim point nearest to the centre: a frictionless
+    sphere at rest touching it (gravity off) feels k_n delta n, n from that point to the
+    centre; sliding along the rim with friction it also feels a tangential force of
+    magnitude mu F_n opposing the slip, with lever arm (r - delta) towards the rim point."""
+    hole, a = 3e-3, math.radians(35.0)
+    z = math.sqrt((R - 1e-6) ** 2 - (0.4 * R) ** 2)                 # overlap 1 micron
+    centre = np.array([(hole - 0.4 * R) * math.cos(a), (hole - 0.4 * R) * math.sin(a), z])
+    delta, n = rim_geometry(centre, hole)
+    assert delta == pytest.approx(1e-6, rel=1e-6)
+    c = ContactParams(mu=0.0)
+    sim = System([centre], [R], [RHO], walls=[OrificePlate(orifice_radius=hole)], contact=c, gravity=(0, 0, 0))
+    np.testing.assert_allclose(sim.forces[0], c.kn * delta * n, rtol=1e-12, atol=1e-12 * c.kn * delta)
+    assert len(sim.wall_contacts()["overlap"]) == 1                 # the rim point only
+    c = ContactParams(mu=0.55)
+    tangent = np.array([-math.sin(a), math.cos(a), 0.0])             # along the rim
+    sim = System([centre], [R], [RHO], velocities=[1.0 * tangent], walls=[OrificePlate(orifice_radius=hole)],
+                 contact=c, gravity=(0, 0, 0))
+    sim.step(1)
+    assert c.kt * 1.0 * sim.dt > 2 * c.mu * c.kn * delta          # the spring k_t v dt exceeds mu F_n: sliding
+    delta, n = rim_geometry(sim.positions[0], hole)
+    f = sim.forces[0]
+    fn = f @ n
+    ft = f - fn * n
+    # F_n = k_n delta + gamma_n v_n; v_n ~ v (v dt / R_hole) from the rim point turning: ~1 %
+    assert fn == pytest.approx(c.kn * delta, rel=0.05)
+    assert np.linalg.norm(ft) == pytest.approx(c.mu * fn, rel=1e-9)
+    assert ft @ tangent / np.linalg.norm(ft) < -0.999                # against the slip
+    np.testing.assert_allclose(sim.torques[0], np.cross(-(R - delta) * n, ft), rtol=1e-9,
+                               atol=1e-9 * np.linalg.norm(ft) * R)
 
 
 def test_off_centre_sphere_hits_rim_and_is_deflected():
@@ -205,13 +263,16 @@ def test_frictional_gas_loses_energy_and_keeps_momentum():
     sim = System(pos, radii, RHO, velocities=vel, gravity=(0, 0, 0))
     m = sim.masses
     p0 = (m[:, None] * sim.velocities).sum(axis=0)
-    e_prev = sim.kinetic_energy()
+    e_prev = e0 = sim.kinetic_energy()
+    free = 0
     for _ in range(40):
         sim.step(100)
         if len(sim.contacts()["i"]) == 0:
             e = sim.kinetic_energy()
             assert e <= e_prev * (1 + 1e-12)
             e_prev = e
-    assert e_prev < sim.kinetic_energy() * 1.0 + 1 and e_prev < 0.999 * 0.5 * np.sum(m * np.sum(vel**2, 1))
+            free += 1
+    assert free >= 10                       # dilute: many samples are contact-free and compared
+    assert e_prev < 0.99 * e0               # collisions happened and dissipated energy
     np.testing.assert_allclose((m[:, None] * sim.velocities).sum(axis=0), p0,
                                atol=1e-13 * np.abs(m[:, None] * vel).sum())

@@ -75,6 +75,7 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
         "slab_z_lo_m": run.slab[0], "slab_z_hi_m": run.slab[1],
         "total_mass_kg": run.total_mass,
         "crossed_mass_kg": run.crossed_mass,
+        "crossings_outside_orifice": run.crossings_outside_orifice,
         "reinserted": run.reinserted, "reinserted_mass_kg": run.reinserted_mass,
         "in_flight": run.in_flight[0], "in_flight_mass_kg": run.in_flight[1],
         "n_particles": run.sim.n_particles,

@@ -90,6 +90,12 @@ class Fill:
         self.height = surface_height(system.positions[:, 2])
 
 
+def fill_speed_cap(values: dict, m_heavy: float) -> float:
+    """Speed cap [m/s] while filling: fill.max_impact_overlap x r_f / sqrt(m_heavy / k_n),
+    m_heavy [kg] the heaviest grain (module doc)."""
+    return values["fill"]["max_impact_overlap"] * values["r_fine"] / math.sqrt(m_heavy / values["contact"]["kn"])
+
+
 def make_fill(spec: RunSpec, progress=None) -> Fill:
     """Insert the grains at random in the closed silo and let them settle (module doc)."""
     v, d = spec.values, spec.derived
@@ -106,8 +112,7 @@ def make_fill(spec: RunSpec, progress=None) -> Fill:
                  walls=[Cylinder(rs), OrificePlate(orifice_radius=0.0)],
                  gravity=(0.0, 0.0, -v["gravity"]), dt_fraction=v["dt_fraction"])
     m_mean, r_mean = float(sim.masses.mean()), float(radii.mean())
-    m_heavy = float(sim.masses.max())
-    v_cap = v["fill"]["max_impact_overlap"] * v["r_fine"] / math.sqrt(m_heavy / v["contact"]["kn"])
+    v_cap = fill_speed_cap(v, float(sim.masses.max()))
     steps = max(1, min(v["chunk_steps"], int(0.25 * v_cap / (v["gravity"] * sim.dt))))
     ke_limit = v["fill"]["ke_threshold"] * m_mean * v["gravity"] * r_mean
     t_fall = math.sqrt(2 * z_top / v["gravity"])
@@ -176,6 +181,7 @@ class Discharge:
         lo, hi = v["probes"]["slab"]
         self.slab = (lo * self.fill_height, hi * self.fill_height)
         self.crossings = []               # dicts of arrays, one per chunk
+        self.crossings_outside_orifice = 0  # crossings of z = 0 at r >= R (through the plate)
         self.next_uid = 0
         self.crossed_mass = 0.0
         self.steady_start = None          # discharge time [s] when the steady window opened
@@ -231,6 +237,7 @@ class Discharge:
     def _log_crossings(self) -> None:
         ev = self.sim.pop_crossings()
         inside = np.hypot(ev["x"], ev["y"]) < self.v["orifice_radius"]
+        self.crossings_outside_orifice += int(inside.size - inside.sum())
         ev = {k: a[inside] for k, a in ev.items()}
         n = ev["t"].size
         if n == 0:
