@@ -1,5 +1,5 @@
-"""Silo discharge runs, small enough for CI: mass balance, Beverloo, no segregation,
-determinism, and resumption after kill -9 (a real subprocess)."""
+"""Silo discharge runs, small enough for CI: mass balance, Beverloo, the bulk slab flux, no
+segregation, clogging, determinism, and resumption after kill -9 (a real subprocess)."""
 import math
 import os
 import signal
@@ -10,6 +10,7 @@ import time
 import numpy as np
 import pytest
 import xarray as xr
+import yaml
 
 from silodem import runner
 from silodem.output import TIMING_ATTRS
@@ -49,23 +50,24 @@ def steady(ds):
 
 
 @pytest.mark.parametrize("which", ["mono", "binary"])
-def test_mass_balance_and_particle_count(which, request):
-    """Net crossed mass = reinserted mass + mass in flight below the plate; the number of
-    grains is constant; uids are unique and consecutive; every crossing is inside the orifice."""
+def test_mass_balance_and_no_crossing_through_the_plate(which, request):
+    """Net crossed mass = reinserted mass + mass in flight below the plate (grains were
+    reinserted); no grain centre crossed z = 0 outside the orifice (that would be a grain
+    through the plate: the engine's raw events are counted before the log keeps those inside);
+    the run completed with the steady crossings asked for."""
     ds = request.getfixturevalue(which)
     a = ds.attrs
     signed = np.where(ds.direction.values < 0, ds.mass.values, -ds.mass.values).sum()
+    assert a["reinserted"] > 0
     assert signed == pytest.approx(a["reinserted_mass_kg"] + a["in_flight_mass_kg"], rel=1e-12)
     assert a["crossed_mass_kg"] == pytest.approx(signed, rel=1e-12)
+    assert a["crossings_outside_orifice"] == 0
     spec = load_spec(MONO if which == "mono" else BINARY)
-    assert a["n_particles"] == spec.derived["n_particles"]
-    np.testing.assert_array_equal(ds.uid.values, np.arange(ds.sizes["crossing"]))
-    assert np.all(np.hypot(ds.x.values, ds.y.values) < spec["orifice_radius"])
     assert a["status"] == "completed" and a["steady_crossings"] >= spec["discharge"]["steady_crossings"]
 
 
 def test_monodisperse_flow_is_steady_and_close_to_beverloo(mono):
-    """D/d = 7 monodisperse glass beads: W within 25 % of Beverloo (C = 0.58, k = 1.5) with
+    """D/d = 7 monodisperse glass beads: W within 15 % of Beverloo (C = 0.58, k = 1.5) with
     the bulk density rho phi_B measured in the slab probe, and the flow is steady: the rates
     of the two halves of the steady window agree within three combined standard errors."""
     a = mono.attrs
@@ -75,17 +77,18 @@ def test_monodisperse_flow_is_steady_and_close_to_beverloo(mono):
     w, err, _ = flow_rate(t, m, t0, t1)
     probes = mono.probe_time.values >= t0
     phi_b = float(mono.slab_volume_fraction.values[probes].mean())
-    assert 0.5 < phi_b < 0.66
+    assert 0.5 < phi_b < 0.64                # a flowing dense packing, looser than random close packing
     d, D = 2e-3, 14e-3
     w_bev = 0.58 * 2400 * phi_b * math.sqrt(9.81) * (D - 1.5 * d) ** 2.5
-    assert abs(w / w_bev - 1) < 0.25, (w, w_bev)
+    # Beverloo's constants are empirical: C = 0.58 +- 0.05 and k = 1.5 +- 0.2 span the published
+    # fits, +-9 % each on W at D/d = 7 (d ln W / dk = 2.5 d / (D - k d) = 0.45), +-13 % together;
+    # the statistical error of W (1-2 %) adds little
+    assert err < 0.02 * w
+    assert abs(w / w_bev - 1) < 0.15, (w, w_bev)
     mid = 0.5 * (t0 + t1)
     w1, e1, _ = flow_rate(t, m, t0, mid)
     w2, e2, _ = flow_rate(t, m, mid, t1)
-    assert abs(w1 - w2) < 3 * math.hypot(e1, e2), (w1, e1, w2, e2)
-    # the bulk check W = rho phi_B pi R_S^2 v_S (mass conservation through the slab)
-    v_s = float(mono.slab_velocity.values[probes].mean())
-    assert 2400 * phi_b * math.pi * 17.5e-3**2 * v_s == pytest.approx(w, rel=0.3)
+    assert abs(w1 - w2) < 3 * math.hypot(e1, e2), (w1, e1, w2, e2)   # 3 sigma: a 0.3 % false alarm
 
 
 def test_binary_outflow_keeps_the_bulk_fine_fraction(binary):
@@ -115,13 +118,19 @@ def cli(*args):
 def test_same_spec_same_file_and_kill9_resume(tmp_path):
     """Determinism and restart: the same spec and seed give identical files (apart from
     timing metadata), in this process and in a subprocess; a subprocess killed with SIGKILL
-    after writing a checkpoint, then started again with the same command, resumes from the
-    checkpoint and ends with the same file as an uninterrupted run."""
+    as soon as it has written a checkpoint (one after every chunk here), while the discharge
+    is unfinished, then started again with the same command, resumes from the checkpoint and
+    ends with the same file as an uninterrupted run."""
+    # a checkpoint after every chunk (of 1000 steps: fewer, cheaper checkpoints)
+    spec = {**TINY, "chunk_steps": 1000, "checkpoint": {"interval_wall_s": 1e-9}}
     spec_file = tmp_path / "tiny.yaml"
-    import yaml
-    spec_file.write_text(yaml.safe_dump(TINY))
+    spec_file.write_text(yaml.safe_dump(spec))
     ref = tmp_path / "ref.nc"
     runner.run(load_spec(spec_file), ref)
+    with xr.open_dataset(ref) as ds:
+        assert ds.attrs["status"] == "completed" and ds.attrs["steady_crossings"] >= TINY["discharge"]["steady_crossings"]
+        chunks = ds.attrs["steps"] / spec["chunk_steps"]
+    assert chunks > 50                       # the kill below comes after the first of them
     again = tmp_path / "again.nc"
     subprocess.run(cli("run", str(spec_file), "--out", str(again), "--quiet"), check=True, timeout=600)
     xr.testing.assert_identical(comparable(ref), comparable(again))
@@ -131,11 +140,10 @@ def test_same_spec_same_file_and_kill9_resume(tmp_path):
     proc = subprocess.Popen(cli("run", str(spec_file), "--out", str(out), "--quiet"))
     deadline = time.monotonic() + 300
     while not ckpt.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert proc.poll() is None, "the run finished before a checkpoint could be interrupted"
-    time.sleep(0.4)
+        time.sleep(0.01)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run was not killed while unfinished"
     assert not out.exists() and ckpt.exists()
     resumed = subprocess.run(cli("run", str(spec_file), "--out", str(out)), capture_output=True, text=True,
                              timeout=600, check=True)
@@ -157,10 +165,22 @@ def test_cli_info_and_errors(tmp_path, mono):
     assert not (tmp_path / "x.nc").exists()
 
 
+def clog_times_follow_the_rule(ds, clog_time):
+    """Every clog is recorded clog_time after the last crossing or unclogging kick before it
+    (within one chunk of steps, the protocol's time resolution)."""
+    chunk_s = yaml.safe_load(ds.attrs["spec_yaml"])["chunk_steps"] * ds.attrs["dt_s"]
+    t = ds.crossing_time.values
+    previous = 0.0
+    for c in ds.clog_time.values:
+        last = max([previous, *t[t < c]])
+        assert clog_time <= c - last <= clog_time + chunk_s, (c, last)
+        previous = c
+
+
 def test_small_orifice_clogs_and_the_run_ends(tmp_path):
-    """D/d = 1.6: an arch forms at once; the run records the clog (time, arch height) and
-    ends, instead of waiting for max_time; with unclog on, kicks break arches and the run
-    goes on until max_clogs."""
+    """D/d = 1.6: grains flow, then an arch forms; the run records the clog clog_time after
+    the last crossing and ends, instead of waiting for max_time; with unclog on, kicks break
+    arches (grains cross between clogs) and the run goes on until max_clogs."""
     spec = {"case": "A", "chi_f": 1.0, "n_particles": 400, "orifice_radius": 1.6e-3, "silo_radius": 8e-3,
             "discharge": {"clog_time": 0.03, "max_time": 5.0}, "seed": 6}
     out = tmp_path / "clog.nc"
@@ -168,12 +188,15 @@ def test_small_orifice_clogs_and_the_run_ends(tmp_path):
     with xr.open_dataset(out) as ds:
         assert ds.attrs["status"] == "clogged" and ds.attrs["clogged"] == 1
         assert ds.sizes["clog"] == 1 and ds.attrs["discharge_time_s"] < 1.0
-        assert ds.clog_time.values[0] > 0.03
-        assert ds.clog_arch_height.values[0] > 0
+        assert np.any(ds.crossing_time.values < ds.clog_time.values[0])       # it flowed first
+        clog_times_follow_the_rule(ds, 0.03)
     spec["discharge"].update(unclog=True, max_clogs=2, unclog_speed=0.3)
     runner.run(load_spec(spec), out)
     with xr.open_dataset(out) as ds:
         assert ds.attrs["status"] == "clogged" and ds.sizes["clog"] == 3
+        t, c = ds.crossing_time.values, ds.clog_time.values
+        assert np.any((t > c[0]) & (t < c[-1]))                              # a kick broke an arch
+        clog_times_follow_the_rule(ds, 0.03)
 
 
 def test_blow_up_is_reported_with_step_and_grain(tmp_path):
@@ -182,7 +205,6 @@ def test_blow_up_is_reported_with_step_and_grain(tmp_path):
     import silodem
     from silodem.silo import BlowUpError, check_state
     spec_file = tmp_path / "s.yaml"
-    import yaml
     spec_file.write_text(yaml.safe_dump({**TINY, "checks": {"max_overlap_fraction": 1e-4}}))
     res = subprocess.run(cli("fill", str(spec_file), "--out", str(tmp_path / "f.fill"), "--quiet"),
                          capture_output=True, text=True)
@@ -199,7 +221,6 @@ def test_shared_fill_and_snapshot(tmp_path):
     """'silodem fill' saves a settled state that 'silodem run --fill' uses (same result as
     filling in the run) and that 'silodem snapshot' exports as extended XYZ; a fill made from
     another material spec is refused."""
-    import yaml
     spec_file = tmp_path / "tiny.yaml"
     spec_file.write_text(yaml.safe_dump({**TINY, "discharge": {**TINY["discharge"], "steady_crossings": 30}}))
     fill = tmp_path / "tiny.fill"
@@ -220,18 +241,22 @@ def test_shared_fill_and_snapshot(tmp_path):
     assert {ln.split()[0] for ln in lines[2:]} == {"fine", "coarse"}
 
 
-def test_run_summary_is_mass_consistent(binary, tmp_path):
-    """siloflow on a real run file: the profile estimators integrate back to W,
-    rho sum(phi V A) = W, and fine + coarse profiles add up to the mixture's mass flux."""
+@pytest.mark.parametrize("which", ["mono", "binary"])
+def test_flow_rate_equals_the_bulk_slab_flux(which, request, tmp_path):
+    """Mass conservation on a real run file: W from the orifice crossings equals the mass flux
+    through the bulk slab, rho phi_B pi R_S^2 v_S from the probes, within three combined
+    standard errors (siloflow's block errors of W, phi_B and v_S); the fine and coarse profiles
+    of a mixture add up to its mass flux per annulus."""
     from siloflow.datasets import summarize_run
-    path = tmp_path / "binary.nc"
-    binary.to_netcdf(path)
+    path = tmp_path / f"{which}.nc"
+    request.getfixturevalue(which).to_netcdf(path)
     s = summarize_run(path, blocks=10).squeeze()
-    r_in = np.concatenate([[0.0], s.r_center.values[:-1] + 0.5 * np.diff(s.r_center.values)])
-    edges = np.arange(s.sizes["annulus"] + 1) * 1e-3
-    area = np.pi * np.diff(np.minimum(edges, float(s.R)) ** 2)
-    tot = s.sel(species="all")
-    assert float(s.rho) * np.nansum(tot.phi.values * tot.V.values * area) == pytest.approx(float(s.W), rel=1e-9)
-    np.testing.assert_allclose(s.J.sel(species="fine") + s.J.sel(species="coarse"), tot.J, rtol=1e-12)
-    assert 0.5 < float(s.phi_B) < 0.66 and float(s.W_err) > 0
-    assert r_in[0] == 0.0
+    w, w_err = float(s.W), float(s.W_err)
+    bulk = float(s.rho * s.phi_B * math.pi * s.silo_radius**2 * s.v_S)
+    bulk_err = bulk * math.hypot(float(s.phi_B_err / s.phi_B), float(s.v_S_err / s.v_S))
+    assert 0 < w_err < 0.05 * w and 0 < bulk_err < 0.05 * bulk          # errors that can fail the check
+    # steady flow conserves mass exactly, so the difference is statistical: 3 sigma
+    assert abs(bulk - w) < 3 * math.hypot(w_err, bulk_err), (w, w_err, bulk, bulk_err)
+    if which == "binary":
+        np.testing.assert_allclose(s.J.sel(species="fine") + s.J.sel(species="coarse"), s.J.sel(species="all"),
+                                   rtol=1e-12)

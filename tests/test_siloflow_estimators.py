@@ -1,5 +1,5 @@
 """siloflow.estimators on synthetic crossing logs with known outlet profiles (tests/synthetic.py):
-selection, annuli, mass consistency, recovery of phi(r), V(r), J(r) within their block errors,
+selection, annuli, recovery of phi(r), V(r), J(r) within their block errors,
 species filter, fine fraction, bulk probes and input validation."""
 import math
 
@@ -61,17 +61,16 @@ def test_annuli_partial_outer_annulus_flagged_with_real_area():
     assert prof["area"].sum() == pytest.approx(math.pi * R**2, rel=1e-12)
 
 
-def test_mass_consistency_sum_rho_phi_V_A_equals_W():
-    """sum over annuli of rho phi V A = total crossed mass / T = flow_rate W (to 1e-12)."""
+def test_annuli_hold_every_steady_crossing():
+    """Every steady crossing lands in one annulus, the partial outer one included: the counts
+    add up to the selection and sum(J A) to its mass over T (W, to rounding).  (rho phi V A = J A
+    holds by the definition V = J / (rho phi); the independent check of W against the bulk
+    slab flux is made on a real run, tests/test_silo_runs.py.)"""
     log = make_log(extra_before=300, extra_upward=200)
     m = steady_selection(log["crossing_time"], log["direction"], *WINDOW)
     prof = profiles(log, m)
-    total = np.sum(RHO * prof["phi"] * prof["V"] * prof["area"])
-    w = log["mass"][m].sum() / T
-    assert total == pytest.approx(w, rel=1e-12, abs=0)
+    w, _, _ = flow_rate(log["crossing_time"][m], log["mass"][m], *WINDOW, blocks=20)
     assert np.sum(prof["J"] * prof["area"]) == pytest.approx(w, rel=1e-12, abs=0)
-    w_fr, _, _ = flow_rate(log["crossing_time"][m], log["mass"][m], *WINDOW, blocks=20)
-    assert total == pytest.approx(w_fr, rel=1e-12, abs=0)
     assert prof["n"].sum() == m.sum()
 
 

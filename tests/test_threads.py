@@ -5,8 +5,12 @@ The engine promises this (no atomics, fixed summation order, no fastmath); the t
 a dense bidisperse packing (size ratio 2.5) in a silo with an open orifice, gravity on, the
 paper's contact law and random initial velocities (drifting towards the plate), so that the steps include rebuilds of the
 Verlet list, pair contacts with tangential history, and cylinder, plate and rim contacts.
+A whole silo run (fill, discharge with reinsertion, probes, crossing log) gives the same file
+on 1 and 2 threads.  Without 2 threads the comparisons are skipped, except in CI (CI set),
+where they fail.
 """
 import math
+import os
 
 import numba
 import numpy as np
@@ -113,11 +117,20 @@ def run(state, threads, steps=STEPS):
     return sim
 
 
+def require_two_threads():
+    """Skip without 2 numba threads; in CI (CI set) fail instead, so that CI cannot pass
+    without comparing thread counts."""
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        why = f"needs NUMBA_NUM_THREADS >= 2 (have {numba.config.NUMBA_NUM_THREADS})"
+        if os.environ.get("CI"):
+            pytest.fail(why + ": CI must compare 1 and 2 threads")
+        pytest.skip(why)
+
+
 def test_thread_count_independence(state, restore_threads):
     """Stepping the same silo on 1 and on 2 threads gives bitwise identical positions,
     velocities, angular velocities, forces, torques and contact/Verlet lists."""
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("needs NUMBA_NUM_THREADS >= 2")
+    require_two_threads()
     one = run(state, 1)
     two = run(state, 2)
     # the run must exercise what could break thread independence
@@ -141,3 +154,31 @@ def test_repeated_runs_identical(state, restore_threads):
         sim.step(n)
     assert sim.steps == STEPS
     assert_bitwise_equal(a, snapshot(sim), "split steps")
+
+
+WHOLE_RUN = {"case": "A", "chi_f": 0.5, "n_particles": 300, "orifice_radius": 4.5e-3, "silo_radius": 10e-3,
+             "discharge": {"steady_crossings": 40, "transient_mass_fraction": 0.05}, "seed": 9}
+
+
+def test_whole_run_is_thread_count_independent(tmp_path, restore_threads):
+    """A whole small run (random fill and settling, discharge with reinsertion, bulk probes,
+    crossing log) on 1 and on 2 threads writes identical files, timing attributes apart."""
+    import xarray as xr
+    from silodem import runner
+    from silodem.output import TIMING_ATTRS
+    from silodem.spec import load_spec
+    require_two_threads()
+    files = []
+    for threads in (1, 2):
+        silodem.set_threads(threads)
+        out = runner.run(load_spec(WHOLE_RUN), tmp_path / f"threads{threads}.nc")
+        with xr.open_dataset(out) as ds:
+            ds = ds.load()
+        for key in TIMING_ATTRS:
+            ds.attrs.pop(key, None)
+        files.append(ds)
+    one, two = files
+    print("TIMES", {k: one.attrs.get(k) for k in ("steps", "discharge_time_s", "fill_settle_time_s", "reinserted")})
+    assert one.attrs["status"] == "completed" and one.attrs["reinserted"] > 0
+    assert one.sizes["crossing"] > 40 and one.sizes["probe"] > 10
+    xr.testing.assert_identical(one, two)
