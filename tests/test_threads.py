@@ -178,7 +178,6 @@ def test_whole_run_is_thread_count_independent(tmp_path, restore_threads):
             ds.attrs.pop(key, None)
         files.append(ds)
     one, two = files
-    print("TIMES", {k: one.attrs.get(k) for k in ("steps", "discharge_time_s", "fill_settle_time_s", "reinserted")})
     assert one.attrs["status"] == "completed" and one.attrs["reinserted"] > 0
     assert one.sizes["crossing"] > 40 and one.sizes["probe"] > 10
     xr.testing.assert_identical(one, two)
