@@ -3,6 +3,7 @@ synthetic inputs (tests/figure_data.py) through the real fit stage; missing cons
 profile fits and empty selections do not crash."""
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -15,8 +16,9 @@ import pytest  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from silodem.presets import CASES  # noqa: E402
-from siloflow import figures  # noqa: E402
+from siloflow import figures, models  # noqa: E402
 from siloflow.constants import fit_all  # noqa: E402
+from siloflow.models import G  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
 import figure_data  # noqa: E402
@@ -60,15 +62,28 @@ def _check(fig, path, n_axes):
 N_AXES = {"fig1b": 1, "fig1c": 1, "fig2": 4, "fig3": 4, "fig4": 1, "fig5": 4, "fig6": 3, "fig7": 3, "fig8": 1}
 
 
+@pytest.fixture(scope="module")
+def drawn(data, tmp_path_factory):
+    """drawn(name) -> (Figure, PDF path), each figure built once (without any warning) for
+    the tests of the file and of the plotted data."""
+    import warnings
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            path = tmp_path_factory.mktemp(name) / "sub" / f"{name}.pdf"
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                cache[name] = (_call(name, data, path), path)
+        return cache[name]
+    return get
+
+
 @pytest.mark.parametrize("name", sorted(N_AXES))
-def test_figure_written(name, data, tmp_path):
+def test_figure_written(name, drawn):
     """Each figure builds without any warning, writes PDF and PNG, has the paper's panels and
     labelled axes."""
-    import warnings
-    path = tmp_path / "sub" / f"{name}.pdf"
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        fig = _call(name, data, path)
+    fig, path = drawn(name)
     _check(fig, path, N_AXES[name])
     for ax in fig.axes:
         if name not in ("fig1b", "fig1c"):
@@ -118,3 +133,174 @@ def test_empty_selections(data, tmp_path):
     _check(figures.fig1b(tmp_path / "f1b.pdf", CASES, []), tmp_path / "f1b.pdf", 1)
     _check(figures.fig1c(tmp_path / "f1c.pdf", np.zeros((0, 3)), np.zeros(0), np.zeros(0), 0.15),
            tmp_path / "f1c.pdf", 1)
+
+
+# ------------------------------------------------------------------ the plotted data
+def series(ax):
+    """[(x, y)] of every error-bar series drawn in ax, as arrays sorted by x."""
+    from matplotlib.container import ErrorbarContainer
+    out = []
+    for c in ax.containers:
+        if isinstance(c, ErrorbarContainer):
+            x, y = (np.asarray(v, float) for v in c.lines[0].get_data())
+            out.append((x, y))
+    return out
+
+
+def points(ax):
+    """All error-bar points of ax as an (n, 2) array sorted by x then y."""
+    xy = np.concatenate([np.column_stack(s) for s in series(ax)])
+    return xy[np.lexsort((xy[:, 1], xy[:, 0]))]
+
+
+def same_points(ax, x, y, rtol=1e-12):
+    """The points plotted in ax are exactly {(x, y)} of the finite entries."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    want = np.column_stack([x[ok], y[ok]])
+    want = want[np.lexsort((want[:, 1], want[:, 0]))]
+    got = points(ax)
+    assert got.shape == want.shape, (got.shape, want.shape)
+    np.testing.assert_allclose(got, want, rtol=rtol)
+
+
+def panel(fig, title_start):
+    (ax,) = [a for a in fig.axes if a.get_title().startswith(title_start)]
+    return ax
+
+
+def seed_mean(da):
+    """Mean over seeds of the finite runs (the figures' average), NaN where none."""
+    return da.mean("seed", skipna=True)
+
+
+def test_fig1_draws_the_orifices_and_grains_to_scale(data, drawn):
+    """Fig. 1(b): one outline of radius R [mm] per orifice and the two grains at r_f, r_c;
+    Fig. 1(c): every grain the plane y = 0 cuts, with radius sqrt(r^2 - y^2), by species."""
+    Rs = figure_data.CASES["A"]["R"]
+    fig, _ = drawn("fig1b")
+    radii = sorted(p.get_radius() for p in fig.axes[0].patches)
+    np.testing.assert_allclose(radii, sorted([1e3 * CASES["A"]["r_fine"], 1e3 * CASES["A"]["r_coarse"],
+                                              *(1e3 * np.array(Rs))]), rtol=1e-12)
+    pos, rad, spc, _ = data["snapshot"]
+    fig, _ = drawn("fig1c")
+    cut = np.abs(pos[:, 1]) < rad
+    drawn = fig.axes[0].collections
+    assert len(drawn) == 2                                  # fine, coarse
+    for coll, sid in zip(drawn, (0, 1)):
+        m = cut & (spc == sid)
+        assert len(coll.get_paths()) == m.sum()
+        extent = np.array([np.ptp(p.vertices[:, 0]) / 2 for p in coll.get_paths()])
+        np.testing.assert_allclose(np.sort(extent), np.sort(1e3 * np.sqrt(rad[m] ** 2 - pos[m, 1] ** 2)), rtol=1e-6)
+
+
+def test_fig2_plots_the_seed_means_of_W_and_v_S(data, drawn):
+    """Fig. 2: (a) W and (b) 1e3 v_S [mm/s] at R [mm], the seed means of the datasets."""
+    fig, _ = drawn("fig2")
+    for case, ds in data["datasets"].items():
+        R = np.broadcast_to(1e3 * ds.R.values, (ds.sizes["chi_f"], ds.sizes["R"]))
+        same_points(panel(fig, f"(a) case {case}"), R, seed_mean(ds.W).transpose("chi_f", "R").values)
+        same_points(panel(fig, f"(b) case {case}"), R, 1e3 * seed_mean(ds.v_S).transpose("chi_f", "R").values)
+
+
+def test_fig3_line_slope_is_rho_phi_B_pi_R_S_squared(data, drawn):
+    """Fig. 3(a): W against 1e3 v_S (seed means); each chi_f's line through the origin has the
+    slope rho phi_B pi R_S^2 of its phi_B_slope constant (per mm/s)."""
+    fig, _ = drawn("fig3")
+    for case, ds in data["datasets"].items():
+        ax = panel(fig, f"(a) case {case}")
+        same_points(ax, 1e3 * seed_mean(ds.v_S).transpose("chi_f", "R").values,
+                    seed_mean(ds.W).transpose("chi_f", "R").values)
+        p = figure_data.CASES[case]
+        slopes = sorted(np.polyfit(*line.get_data(), 1)[0] for line in ax.lines if len(line.get_xdata()) == 20)
+        want = sorted(p["rho"] * data["constants"][f"phi_B_slope_{case}_chi{chi:g}"]["value"] * math.pi
+                      * p["silo_radius"] ** 2 / 1e3 for chi in ds.chi_f.values)
+        np.testing.assert_allclose(slopes, want, rtol=1e-9)
+
+
+def test_fig4_collapse_and_beverloo_line(data, drawn):
+    """Fig. 4: (W / (rho phi_B sqrt(g) d_e^(5/2)))^(2/5) against D/d_e = R/r_e for every run,
+    and the line C^(2/5) (x - k) of the fitted constants."""
+    pr, c = data["per_run"], data["constants"]
+    fig, _ = drawn("fig4")
+    ax = fig.axes[0]
+    same_points(ax, pr.R / pr.r_e, (pr.W / (pr.rho * pr.phi_B * math.sqrt(G) * (2 * pr.r_e) ** 2.5)) ** 0.4)
+    (line,) = [ln for ln in ax.lines if ln.get_label().startswith("Beverloo")]
+    x, y = line.get_data()
+    up = x > c["beverloo_k"]["value"]
+    np.testing.assert_allclose(y[up], c["beverloo_C"]["value"] ** 0.4 * (x[up] - c["beverloo_k"]["value"]), rtol=1e-12)
+
+
+def test_fig5_scaled_velocity_profiles(data, drawn):
+    """Fig. 5(b): V / sqrt(2 g R) against r / R at each chi_f's largest R, the seed means of
+    the dataset's V (here sqrt(gamma) (1 - (r/R)^2)^(1/2), gamma = 1 +- 0.005)."""
+    fig, _ = drawn("fig5")
+    for case, ds in data["datasets"].items():
+        xs, ys = [], []
+        for chi in ds.chi_f.values:
+            R = float(ds.R.where(np.isfinite(seed_mean(ds.W.sel(chi_f=chi))), drop=True).max())
+            r = ds.r_center.sel(chi_f=chi, R=R).mean("seed").values
+            v = seed_mean(ds.V.sel(chi_f=chi, R=R, species="all")).values
+            ok = r < R
+            xs.append(r[ok] / R)
+            ys.append(v[ok] / math.sqrt(2 * G * R))
+        same_points(panel(fig, f"(b) case {case}"), np.concatenate(xs), np.concatenate(ys))
+        np.testing.assert_allclose(points(panel(fig, f"(b) case {case}"))[:, 1],
+                                   np.sqrt(1 - points(panel(fig, f"(b) case {case}"))[:, 0] ** 2), rtol=3e-3)
+
+
+def test_fig6_fine_fraction_and_volume_fraction_profiles(data, drawn):
+    """Fig. 6: (a) the fine fraction per annulus at r [mm] of case A; (b) phi against r / R,
+    each chi_f at its largest R (seed means)."""
+    fig, _ = drawn("fig6")
+
+    def largest_R(ds, chi):
+        return float(ds.R.where(np.isfinite(seed_mean(ds.W.sel(chi_f=chi))), drop=True).max())
+
+    ds = data["datasets"]["A"]
+    xs, ys = [], []
+    for chi in ds.chi_f.values:
+        R = largest_R(ds, chi)
+        r = ds.r_center_f.sel(chi_f=chi, R=R).mean("seed").values
+        f = seed_mean(ds.fine_fraction.sel(chi_f=chi, R=R)).values
+        xs.append(1e3 * r[r < R])
+        ys.append(f[r < R])
+    same_points(panel(fig, "(a) case A"), np.concatenate(xs), np.concatenate(ys))
+    for case, ds in data["datasets"].items():
+        xs, ys = [], []
+        for chi in ds.chi_f.values:
+            R = largest_R(ds, chi)
+            r = ds.r_center.sel(chi_f=chi, R=R).mean("seed").values
+            p = seed_mean(ds.phi.sel(chi_f=chi, R=R, species="all")).values
+            xs.append(r[r < R] / R)
+            ys.append(p[r < R])
+        same_points(panel(fig, f"(b) case {case}"), np.concatenate(xs), np.concatenate(ys))
+
+
+def test_fig7_points_are_omega_phi_c_of_the_runs(data, drawn):
+    """Fig. 7: (a) Omega phi_c of every run against R [mm], per case; (b) against R' = R / r_e,
+    with the Eq. 7 curve of the fitted phi_inf, alpha."""
+    pr, c = data["per_run"], data["constants"]
+    fig, _ = drawn("fig7")
+    for case in ("A", "B"):
+        s = pr[pr.case == case]
+        same_points(panel(fig, f"(a) case {case}"), 1e3 * s.R, s.omega_phi_c)
+    ax = panel(fig, "(b) collapse")
+    same_points(ax, pr.R_prime, pr.omega_phi_c)
+    (line,) = [ln for ln in ax.lines if ln.get_label() == "Eq. 7, fitted"]
+    x, y = line.get_data()
+    np.testing.assert_allclose(y, models.collapse_eq7(x, c["phi_inf"]["value"], c["alpha"]["value"]), rtol=1e-12)
+
+
+def test_fig8_points_are_the_scaled_flow_rates(data, drawn):
+    """Fig. 8: W / (rho sqrt(g) r_e^(5/2)) against R / r_e for every run, with Eq. 8,
+    pi Omega phi_c(x) x^(5/2), for the fitted and the paper's constants."""
+    pr, c = data["per_run"], data["constants"]
+    fig, _ = drawn("fig8")
+    ax = fig.axes[0]
+    same_points(ax, pr.R / pr.r_e, pr.W / (pr.rho * math.sqrt(G) * pr.r_e**2.5))
+    lines = {ln.get_label().split("\n")[0]: ln for ln in ax.lines}
+    for label, (phi_inf, alpha) in (("Eq. 8, fitted", (c["phi_inf"]["value"], c["alpha"]["value"])),
+                                    ("Eq. 8, paper", (models.PUBLISHED["phi_inf"], models.PUBLISHED["alpha"]))):
+        x, y = lines[label].get_data()
+        np.testing.assert_allclose(y, math.pi * models.collapse_eq7(x, phi_inf, alpha) * x**2.5, rtol=1e-12)
