@@ -273,6 +273,6 @@ def test_frictional_gas_loses_energy_and_keeps_momentum():
             e_prev = e
             free += 1
     assert free >= 10                       # dilute: many samples are contact-free and compared
-    assert e_prev < 0.99 * e0               # collisions happened and dissipated energy
+    assert e_prev < 0.99 * e0               # dissipated (24 % here; the elastic gas keeps it to 5e-3)
     np.testing.assert_allclose((m[:, None] * sim.velocities).sum(axis=0), p0,
                                atol=1e-13 * np.abs(m[:, None] * vel).sum())
