@@ -80,8 +80,8 @@ def test_monodisperse_flow_is_steady_and_close_to_beverloo(mono):
     assert 0.5 < phi_b < 0.64                # a flowing dense packing, looser than random close packing
     d, D = 2e-3, 14e-3
     w_bev = 0.58 * 2400 * phi_b * math.sqrt(9.81) * (D - 1.5 * d) ** 2.5
-    # Beverloo's constants are empirical: C = 0.58 +- 0.05 and k = 1.5 +- 0.2 span the published
-    # fits, +-9 % each on W at D/d = 7 (d ln W / dk = 2.5 d / (D - k d) = 0.45), +-13 % together;
+    # Beverloo's constants are empirical: the usual ranges C = 0.58 +- 0.05 and k = 1.5 +- 0.2
+    # move W by +-9 % each at D/d = 7 (d ln W / dk = 2.5 d / (D - k d) = 0.45), +-13 % together;
     # the statistical error of W (1-2 %) adds little
     assert err < 0.02 * w
     assert abs(w / w_bev - 1) < 0.15, (w, w_bev)
