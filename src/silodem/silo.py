@@ -159,6 +159,10 @@ def check_state(sim: System, max_overlap_fraction: float) -> None:
 class Discharge:
     """One discharge run: state, logs and the protocol step (picklable for checkpoints)."""
 
+    #: crossings of z = 0 at r >= R, through the plate (a class default, so that checkpoints
+    #: written before this counter existed resume)
+    crossings_outside_orifice = 0
+
     def __init__(self, spec: RunSpec, fill: Fill):
         if fill.fill_digest != spec.fill_digest():
             raise ValueError("the settled fill was made from a different spec (material, sizes, chi_f, "
@@ -181,7 +185,6 @@ class Discharge:
         lo, hi = v["probes"]["slab"]
         self.slab = (lo * self.fill_height, hi * self.fill_height)
         self.crossings = []               # dicts of arrays, one per chunk
-        self.crossings_outside_orifice = 0  # crossings of z = 0 at r >= R (through the plate)
         self.next_uid = 0
         self.crossed_mass = 0.0
         self.steady_start = None          # discharge time [s] when the steady window opened
