@@ -111,6 +111,15 @@ class Fill:
                                                spec["silo_radius"])[0]
 
 
+def fill_speed_cap(values: dict, m_heavy: float) -> float:
+    """Speed cap [m/s] while filling: fill.max_impact_overlap x r_small / sqrt(m_heavy / k_n),
+    m_heavy [kg] the heaviest grain, r_small the smallest radius (r_f (1 - polydispersity)),
+    k_n the softer of the pair and wall laws (module doc)."""
+    pair, wall = contact_laws(values)
+    r_small = values["r_fine"] * (1 - values["polydispersity"])
+    return values["fill"]["max_impact_overlap"] * r_small / math.sqrt(m_heavy / min(pair.kn, wall.kn))
+
+
 def make_fill(spec: RunSpec, progress=None) -> Fill:
     """Insert the grains at random in the closed silo and let them settle (module doc)."""
     v, d = spec.values, spec.derived
@@ -134,9 +143,7 @@ def make_fill(spec: RunSpec, progress=None) -> Fill:
                  walls=[Cylinder(rs), OrificePlate(orifice_radius=0.0)],
                  gravity=(0.0, 0.0, -v["gravity"]), dt_fraction=v["dt_fraction"])
     m_mean, r_mean = float(sim.masses.mean()), float(radii.mean())
-    m_heavy = float(sim.masses.max())
-    r_small = v["r_fine"] * (1 - v["polydispersity"])
-    v_cap = v["fill"]["max_impact_overlap"] * r_small / math.sqrt(m_heavy / min(pair.kn, wall.kn))
+    v_cap = fill_speed_cap(v, float(sim.masses.max()))
     steps = max(1, min(v["chunk_steps"], int(0.25 * v_cap / (v["gravity"] * sim.dt))))
     ke_limit = v["fill"]["ke_threshold"] * m_mean * v["gravity"] * r_mean
     _settle(sim, v, steps, v_cap, ke_limit, math.sqrt(2 * z_top / v["gravity"]), progress)
@@ -190,6 +197,10 @@ def check_state(sim: System, max_overlap_fraction: float) -> None:
 
 class Discharge:
     """One discharge run: state, logs and the protocol step (picklable for checkpoints)."""
+
+    #: crossings of z = 0 at r >= R, through the plate (a class default, so that checkpoints
+    #: written before this counter existed resume)
+    crossings_outside_orifice = 0
 
     def __init__(self, spec: RunSpec, fill: Fill):
         if fill.fill_digest != spec.fill_digest():
@@ -274,6 +285,7 @@ class Discharge:
     def _log_crossings(self) -> None:
         ev = self.sim.pop_crossings()
         inside = np.hypot(ev["x"], ev["y"]) < self.v["orifice_radius"]
+        self.crossings_outside_orifice += int(inside.size - inside.sum())
         ev = {k: a[inside] for k, a in ev.items()}
         n = ev["t"].size
         if n == 0:
