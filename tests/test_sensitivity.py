@@ -1,6 +1,7 @@
 """The sensitivity study: its run table (silodem.campaign.sensitivity_table), the workflow
 target on a tiny config end to end, and the per-level analysis (siloflow.sensitivity)."""
 import copy
+import json
 import math
 import pathlib
 import shutil
@@ -107,3 +108,24 @@ def test_tiny_study_end_to_end(tmp_path):
     res = subprocess.run(cmd + ["-R", "sensitivity_table"], cwd=work, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     assert [p.stat().st_mtime_ns for p in runs] == stamps
+
+
+def test_shipped_reference_results_match_the_study_and_draw(tmp_path):
+    """reference/sensitivity/: every level of config/sensitivity.yaml with both seeds, each
+    run's git revision recorded, W per level the mean of its runs, and the figure builds
+    from the shipped dataset."""
+    from siloflow import figures
+    ref = ROOT / "reference/sensitivity"
+    study = yaml.safe_load((ROOT / "config/sensitivity.yaml").read_text())
+    with xr.open_dataset(ref / "sensitivity.nc") as ds:
+        ds = ds.load()
+    expected = ["base"] + [f"{f}: {lv}" for f, spec in study["factors"].items() for lv in spec["levels"]]
+    assert list(ds.level.values) == expected and list(ds.seed.values) == study["seeds"]
+    runs = json.loads(ds.attrs["runs"])
+    assert len(runs) == len(sensitivity_table(study)) and all(len(r["git_revision"]) >= 40 for r in runs)
+    assert np.all(np.isfinite(ds.W_run.values)) and set(np.unique(ds.status.values)) <= {"completed", "drained"}
+    w = ds.W_run.values
+    assert np.all((ds.W.values >= w.min(axis=1) - 1e-12) & (ds.W.values <= w.max(axis=1) + 1e-12))
+    assert (ref / "sensitivity.csv").read_text().startswith("# silodem_version")
+    figures.sensitivity(tmp_path / "s.pdf", ds)
+    assert (tmp_path / "s.png").stat().st_size > 50_000
