@@ -97,7 +97,9 @@ def test_tiny_study_end_to_end(tmp_path):
                 w, _, _ = flow_rate(run.crossing_time.values[sel], run.mass.values[sel],
                                     a["steady_start_s"], a["steady_end_s"], TINY["analysis"]["blocks"])
             assert ds.W_run.values[i, j] == pytest.approx(w, rel=1e-12)
-    assert set(ds.status.values[1]) == {"drained"} and set(ds.status.values[0]) == {"completed"}
+            draining = name == "reinsertion-off"
+            assert (a["reinserted"] == 0) == draining and (a["drained"] > 0) == draining
+    assert set(ds.status.values.ravel()) <= {"completed", "drained"}
     omega = ds.W_run / (ds.W_run * 0 + 2400.0 * math.pi * math.sqrt(9.81) * 0.005**2.5)
     np.testing.assert_allclose(ds.omega_phi_c_run.values, omega.values, rtol=1e-12)
     csv = (out / "sensitivity.csv").read_text()
