@@ -59,6 +59,12 @@ def _positive(name, value, n):
     return a
 
 
+def _check_laws(contact, wall_contact):
+    for name, law in (("contact", contact), ("wall_contact", wall_contact)):
+        if not isinstance(law, ContactParams):
+            raise TypeError(f"{name} must be a silodem.ContactParams, got {type(law).__name__}")
+
+
 class System:
     """Spheres, walls, the contact law and the time step: one DEM simulation.
 
@@ -93,9 +99,7 @@ class System:
         omg = _vectors("angular_velocities",
                        np.zeros((n, 3)) if angular_velocities is None else angular_velocities, n)
         wall_contact = contact if wall_contact is None else wall_contact
-        for name, law in (("contact", contact), ("wall_contact", wall_contact)):
-            if not isinstance(law, ContactParams):
-                raise TypeError(f"{name} must be a silodem.ContactParams, got {type(law).__name__}")
+        _check_laws(contact, wall_contact)
         g = np.array(gravity, dtype=np.float64)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
             raise ValueError(f"gravity must be a finite 3-vector in m/s^2, got {gravity!r}")
@@ -159,9 +163,7 @@ class System:
         for the new stiffnesses.  Contact springs are kept (a law with mu = 0 resets them)."""
         contact = contact or self.contact
         wall_contact = wall_contact or self.wall_contact
-        for name, law in (("contact", contact), ("wall_contact", wall_contact)):
-            if not isinstance(law, ContactParams):
-                raise TypeError(f"{name} must be a silodem.ContactParams, got {type(law).__name__}")
+        _check_laws(contact, wall_contact)
         tc = self._min_contact_time(self._scal[MASS], contact, wall_contact)
         if self.dt > MAX_DT_FRACTION * tc:
             raise ValueError(f"the new contact law has t_c = {tc:.4e} s: the time step dt = {self.dt:.4e} s "

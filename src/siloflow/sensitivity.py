@@ -106,14 +106,15 @@ def level_table(runs: list[dict], factors: dict, dr_fraction: float = 1.0, block
     seeds = sorted({r["seed"] for r in runs})
     keys = [("base", "base")] + [(f, str(lv)) for f, spec in factors.items() for lv in spec["levels"]]
     names = ["base" if f == "base" else f"{f}: {lv}" for f, lv in keys]
+
+    def grid(get, fill=np.nan, dtype=float):
+        """(level, seed) array of get(run's quantities); ``fill`` where a run is missing."""
+        return np.array([[get(per[(f, lv, s)]) if (f, lv, s) in per else fill for s in seeds]
+                         for f, lv in keys], dtype=dtype)
+
     data = {}
     for q in (*QUANTITIES, *EXTRA):
-        val = np.full((len(keys), len(seeds)), np.nan)
-        err = np.full_like(val, np.nan)
-        for i, (f, lv) in enumerate(keys):
-            for j, s in enumerate(seeds):
-                if (f, lv, s) in per:
-                    val[i, j], err[i, j] = per[(f, lv, s)][q]
+        val, err = grid(lambda p: p[q][0]), grid(lambda p: p[q][1])
         mean = np.array([weighted_mean(val[i], err[i])[:2] for i in range(len(keys))])
         m, e = mean[:, 0], mean[:, 1]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -128,14 +129,8 @@ def level_table(runs: list[dict], factors: dict, dr_fraction: float = 1.0, block
         data[q + "_run"] = (("level", "seed"), val, {"units": units, "long_name": f"{label} per run"})
         data[q + "_run_err"] = (("level", "seed"), err, {"units": units, "long_name": f"standard error of {q}_run"})
     for key, units in (("n_particles", "1"), ("wall_clock_s", "s"), ("fill_bulk_volume_fraction", "1")):
-        a = np.full((len(keys), len(seeds)), np.nan)
-        for i, (f, lv) in enumerate(keys):
-            for j, s in enumerate(seeds):
-                if (f, lv, s) in per:
-                    a[i, j] = per[(f, lv, s)]["meta"][key]
-        data[key] = (("level", "seed"), a, {"units": units, "long_name": key.replace("_", " ")})
-    status = [[per[(f, lv, s)]["meta"]["status"] if (f, lv, s) in per else "" for s in seeds] for f, lv in keys]
-    data["status"] = (("level", "seed"), np.array(status, dtype=str), {"long_name": "run status"})
+        data[key] = (("level", "seed"), grid(lambda p: p["meta"][key]), {"units": units, "long_name": key.replace("_", " ")})
+    data["status"] = (("level", "seed"), grid(lambda p: p["meta"]["status"], "", str), {"long_name": "run status"})
     ds = xr.Dataset(data, coords={
         "level": names, "seed": seeds,
         "factor": ("level", [f for f, _ in keys]), "level_value": ("level", [lv for _, lv in keys]),
