@@ -100,3 +100,33 @@ def sensitivity_table(sconfig: dict) -> list[dict]:
             fill = fills.setdefault(parsed.fill_digest(), name)
             rows.append(dict(name=name, factor=factor, level=level, seed=int(seed), spec=spec, fill=fill))
     return rows
+
+
+def paper_points_table(pconfig: dict) -> list[dict]:
+    """Every run of a paper-points config (config/paper_points.yaml): each point's spec at
+    each of its chi_f, and each extra run (an entry of ``extra``: its point's spec with the
+    extra's keys merged over it, at its one chi_f), for every seed.  Returns dicts of name
+    (run path stem, e.g. 'A_chi0.25_s1'), group (the point or extra's key), point (the case
+    group it belongs to), chi_f, seed and spec (mapping).  Raises ValueError naming the group
+    and chi_f of a bad spec, or an extra whose point does not exist."""
+    from .spec import SpecError, load_spec
+
+    groups = [(g, g, p["spec"], p["chi_f"]) for g, p in pconfig["points"].items()]
+    for g, x in (pconfig.get("extra") or {}).items():
+        if x["point"] not in pconfig["points"]:
+            raise ValueError(f"paper points: extra {g!r} names point {x['point']!r}; the points are "
+                             f"{sorted(pconfig['points'])}")
+        groups.append((g, x["point"], _merged(pconfig["points"][x["point"]]["spec"], x["spec"]), [x["chi_f"]]))
+    rows = []
+    for seed in pconfig["seeds"]:
+        for group, point, spec, chis in groups:
+            for chi in chis:
+                full = _merged(pconfig["run"], spec)
+                full.update(chi_f=float(chi), seed=int(seed))
+                try:
+                    load_spec(full)
+                except (SpecError, ValueError) as err:
+                    raise ValueError(f"paper points {group!r}, chi_f = {chi}: {err}") from None
+                rows.append(dict(name=f"{group}_chi{fmt(chi)}_s{seed}", group=group, point=point,
+                                 chi_f=float(chi), seed=int(seed), spec=full))
+    return rows

@@ -68,6 +68,7 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
         "clogged": int(run.status == "clogged"),
         "n_clogs": len(run.clogs),
         "steady_start_s": run.steady_start if run.steady_start is not None else np.nan,
+        "steady_start_rule": _start_rule(v["discharge"]),
         "steady_end_s": steady_end,
         "steady_crossings": run.steady_crossings,
         "discharge_time_s": run.t,
@@ -95,6 +96,15 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
         if key != "config":
             ds.attrs[key] = value
     return ds
+
+
+def _start_rule(d: dict) -> str:
+    """The rule that ended the start-up transient (silodem.silo doc), in words."""
+    if d["transient_rate_bin"] is not None:
+        return f"crossing rate stopped rising (bins of {d['transient_rate_bin']:g} s)"
+    if d["transient_time"] is not None:
+        return f"fixed time {d['transient_time']:g} s"
+    return f"crossed mass {d['transient_mass_fraction']:g} x contents"
 
 
 def write_netcdf_atomic(ds: xr.Dataset, path) -> None:

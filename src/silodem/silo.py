@@ -30,7 +30,11 @@ Protocol (stated rules, all in the spec):
 * Start-up transient: the steady window opens when the crossed mass reaches
   ``discharge.transient_mass_fraction`` x the silo's contents, or, if
   ``discharge.transient_time`` is set, at that time after the opening (better for tall silos,
-  whose contents take long to cross while the flow is steady after a few R/sqrt(g R)).  The run stops after
+  whose contents take long to cross while the flow is steady after a few R/sqrt(g R)), or, if
+  ``discharge.transient_rate_bin`` = tau is set, once the crossing rate has stopped rising: at
+  the end of the first bin of width tau whose downward crossed mass exceeds the previous bin's
+  by at most two Poisson standard errors (choose tau so that a bin holds >= 100 crossings at
+  the steady rate; smaller bins can end the start-up on a fluctuation).  The run stops after
   ``discharge.steady_crossings`` downward crossings in the steady window, or at
   ``discharge.max_time`` of discharge.
 * Clog: no crossing for ``discharge.clog_time`` records a clog (time, arch height); the run
@@ -228,6 +232,8 @@ class Discharge:
         self.next_uid = 0
         self.crossed_mass = 0.0
         self.steady_start = None          # discharge time [s] when the steady window opened
+        self.rate_bins = np.zeros((0, 2))  # per bin of transient_rate_bin: downward mass [kg], sum m^2
+        self.rate_bins_checked = 1        # first bin not yet compared with its predecessor
         self.wall_at_steady_start = 0.0   # wall time [s] spent before it (for the ETA)
         self.steady_crossings = 0
         self.last_crossing = 0.0
@@ -301,19 +307,50 @@ class Discharge:
         down = ev["direction"] < 0
         signed = np.where(down, ev["mass"], -ev["mass"])
         if self.steady_start is None:
-            if self.v["discharge"]["transient_time"] is not None:
-                hit = np.flatnonzero(ev["t"] >= self.v["discharge"]["transient_time"])
+            d = self.v["discharge"]
+            if d["transient_rate_bin"] is not None:
+                start = self._rate_transient_end(ev, down)
+                if start is not None:
+                    self._open_steady_window(start, int(np.sum(down & (ev["t"] >= start))))
             else:
-                cum = self.crossed_mass + np.cumsum(signed)
-                hit = np.flatnonzero(cum >= self.v["discharge"]["transient_mass_fraction"] * self.total_mass)
-            if hit.size:
-                self.steady_start = float(ev["t"][hit[0]])
-                self.wall_at_steady_start = self.wall_s
-                self.steady_crossings = int(np.sum(down[hit[0] + 1:]))
+                if d["transient_time"] is not None:
+                    hit = np.flatnonzero(ev["t"] >= d["transient_time"])
+                else:
+                    cum = self.crossed_mass + np.cumsum(signed)
+                    hit = np.flatnonzero(cum >= d["transient_mass_fraction"] * self.total_mass)
+                if hit.size:
+                    self._open_steady_window(float(ev["t"][hit[0]]), int(np.sum(down[hit[0] + 1:])))
         else:
             self.steady_crossings += int(down.sum())
         self.crossed_mass += float(signed.sum())
         self.last_crossing = float(ev["t"][-1])
+
+    def _open_steady_window(self, start: float, crossings: int) -> None:
+        self.steady_start = start
+        self.wall_at_steady_start = self.wall_s
+        self.steady_crossings = crossings
+
+    def _rate_transient_end(self, ev: dict, down: np.ndarray):
+        """End [s] of the start-up by the crossing-rate rule (discharge.transient_rate_bin =
+        tau): the downward crossed mass is binned in [k tau, (k+1) tau); the start-up ends at
+        the end of the first complete bin k >= 1 whose mass exceeds bin k-1's by at most two
+        standard errors (Poisson counting: the square root of both bins' summed squared grain
+        masses), i.e. once the flow rate has stopped rising.  None while it still rises."""
+        tau = self.v["discharge"]["transient_rate_bin"]
+        touched = int(math.floor(self.t / tau)) + 1
+        if self.rate_bins.shape[0] < touched:
+            self.rate_bins = np.vstack([self.rate_bins, np.zeros((touched - self.rate_bins.shape[0], 2))])
+        k = np.floor(ev["t"][down] / tau).astype(np.int64)
+        m = ev["mass"][down]
+        np.add.at(self.rate_bins[:, 0], k, m)
+        np.add.at(self.rate_bins[:, 1], k, m * m)
+        complete = touched - 1
+        for j in range(max(1, self.rate_bins_checked), complete):
+            (m_prev, s_prev), (m_j, s_j) = self.rate_bins[j - 1], self.rate_bins[j]
+            if m_j > 0 and m_j - m_prev <= 2.0 * math.sqrt(s_prev + s_j):
+                return (j + 1) * tau
+        self.rate_bins_checked = max(self.rate_bins_checked, complete)
+        return None
 
     def _reinsert(self) -> None:
         a = self.sim.internal_arrays()

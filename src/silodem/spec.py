@@ -65,6 +65,8 @@ DEFAULTS = {
     "discharge": {
         "transient_mass_fraction": 0.1,   # crossed mass (x silo contents) excluded as start-up
         "transient_time": None,           # [s] if set: the start-up lasts this long instead
+        "transient_rate_bin": None,       # [s] if set: the start-up ends when the crossing rate
+                                          # stops rising, judged in bins this long (silodem.silo)
         "steady_crossings": 2000,         # stop after this many crossings in the steady window
         "max_time": 10.0,                 # [s] simulated discharge time limit (stop rule too)
         "clog_time": 0.25,                # [s] without a crossing = clog
@@ -304,6 +306,11 @@ def _validate(v: dict) -> RunSpec:
     _number(v, "discharge.transient_mass_fraction", low=0, low_open=False)
     if v["discharge"]["transient_time"] is not None:
         _number(v, "discharge.transient_time", low=0, low_open=False)
+    if v["discharge"]["transient_rate_bin"] is not None:
+        _number(v, "discharge.transient_rate_bin", low=0)
+        if v["discharge"]["transient_time"] is not None:
+            raise SpecError("give only one of 'discharge.transient_time' and 'discharge.transient_rate_bin' "
+                            "(two rules for the end of the start-up transient)")
     _number(v, "discharge.steady_crossings", low=0, integer=True)
     _number(v, "discharge.max_time", low=0)
     _number(v, "discharge.clog_time", low=0)

@@ -1,0 +1,101 @@
+"""The paper's own ten simulations at its scale (config/paper_points.yaml, README: "The
+paper's ten simulations"): per-run quantities, outlet-profile datasets and the point-by-point
+comparison with the paper.
+
+``point_frame`` gives one row per run: W and W over Eq. 8 with the paper's constants, Omega
+phi_c, phi_c and 1/nu of phi(r), V_c / sqrt(2 g R) and the exponent a of V(r), phi_B, the
+outlet's fine fraction over the bulk's (siloflow.sensitivity.run_quantities, the same
+estimators as the constants), each with its standard error, plus the overlaps in the steady
+window, grain count, fill height and wall times.  ``comparison_frame`` sets each claim of the
+paper beside the measured value, run by run, and the ratio W(chi_f = 1) / W(chi_f = 0) per
+case.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+import yaml
+
+from .sensitivity import EXTRA, QUANTITIES, run_quantities
+
+#: the paper's simulation claims (Sec. III B): V_c / sqrt(2 g R) = 1 within 1 %, 7 % higher for
+#: case B at chi_f = 0; V(r) exponent 1/2, phi(r) exponent 1/nu = 1/4; no radial segregation
+#: (fine fraction at the outlet = bulk, Fig. 6a)
+PAPER = {"vc_scaled": 1.0, "vc_scaled_B_chi0": 1.07, "velocity_exponent": 0.5, "phi_exponent": 0.25,
+         "fine_fraction_ratio": 1.0, "W_over_eq8": 1.0}
+
+
+def steady_overlaps(path) -> dict:
+    """Mean and largest overlap [m] over the probes of the steady window (pairs and walls),
+    and the largest over the fine radius."""
+    with xr.open_dataset(path) as run:
+        a = run.attrs
+        t = run.probe_time.values
+        steady = (t >= a["steady_start_s"]) & (t <= a["steady_end_s"]) if np.isfinite(a["steady_start_s"]) \
+            else np.zeros(t.size, bool)
+        mean = float(np.mean(run.overlap_mean.values[steady])) if steady.any() else math.nan
+        big = float(np.max(run.overlap_max.values[steady])) if steady.any() else math.nan
+    r_f = float(yaml.safe_load(a["spec_yaml"])["r_fine"])
+    return {"overlap_mean_m": mean, "overlap_max_m": big, "overlap_max_over_r_fine": big / r_f}
+
+
+def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) -> pd.DataFrame:
+    """One row per run.  runs: dicts of name, group, point, chi_f, seed, path
+    (silodem.campaign.paper_points_table plus the run file)."""
+    rows = []
+    for r in runs:
+        q = run_quantities(r["path"], dr_fraction, blocks)
+        with xr.open_dataset(r["path"]) as ds:
+            a = dict(ds.attrs)
+        spec = yaml.safe_load(a["spec_yaml"])
+        row = dict(name=r["name"], group=r["group"], point=r["point"], case=spec["case"], chi_f=float(r["chi_f"]),
+                   seed=int(r["seed"]), R=float(spec["orifice_radius"]), silo_radius=float(spec["silo_radius"]),
+                   fill_height=float(a["fill_height_m"]), kn=float(spec["contact"]["kn"]),
+                   n_particles=int(a["n_particles"]), status=a["status"],
+                   steady_start_s=float(a["steady_start_s"]), steady_end_s=float(a["steady_end_s"]),
+                   steady_crossings=int(a["steady_crossings"]), dt_s=float(a["dt_s"]),
+                   fill_wall_clock_s=float(a["fill_wall_clock_s"]), run_wall_clock_s=float(a["wall_clock_s"]),
+                   particle_steps_per_s=float(a["particle_steps_per_s"]),
+                   fill_bulk_volume_fraction=float(a.get("fill_bulk_volume_fraction", math.nan)),
+                   git_revision=a["git_revision"])
+        for k in (*QUANTITIES, *EXTRA):
+            row[k], row[k + "_err"] = q[k]
+        row.update(steady_overlaps(r["path"]))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def comparison_frame(points: pd.DataFrame) -> pd.DataFrame:
+    """The paper's claims beside the measured values: one row per (run, quantity) with the
+    paper's value, the measured value and error, and the pull (measured - paper) / error;
+    then, per point group holding chi_f = 0 and 1 at one R, W(1) / W(0) (paper: 1.2 for the
+    experiments at R = 19.5 mm, the value of case A; none for case B)."""
+    rows = []
+    for _, p in points.iterrows():
+        for q in ("W_over_eq8", "vc_scaled", "velocity_exponent", "phi_exponent", "fine_fraction_ratio"):
+            paper = PAPER[q]
+            if q == "vc_scaled" and p.case == "B" and p.chi_f == 0:
+                paper = PAPER["vc_scaled_B_chi0"]
+            value, err = p[q], p[q + "_err"]
+            if not np.isfinite(value):
+                continue
+            rows.append(dict(name=p["name"], group=p.group, case=p.case, chi_f=p.chi_f, R=p.R, quantity=q,
+                             paper=paper, value=value, error=err,
+                             pull=(value - paper) / err if err > 0 else math.nan))
+    for group, g in points.groupby("group", sort=False):
+        w0, w1 = g[g.chi_f == 0], g[g.chi_f == 1]
+        if len(w0) and len(w1):
+            a0, e0 = w0.W.mean(), math.sqrt(np.sum(w0.W_err**2)) / len(w0)
+            a1, e1 = w1.W.mean(), math.sqrt(np.sum(w1.W_err**2)) / len(w1)
+            ratio = a1 / a0
+            rows.append(dict(name=f"{group}: W(chi_f=1)/W(chi_f=0)", group=group, case=str(g.case.iloc[0]),
+                             chi_f=math.nan, R=float(g.R.iloc[0]), quantity="W_ratio_fine_over_coarse",
+                             paper=1.2 if g.case.iloc[0] == "A" else math.nan, value=ratio, error=ratio * math.hypot(e0 / a0, e1 / a1),
+                             pull=math.nan))
+    return pd.DataFrame(rows)
+
+
+__all__ = ["PAPER", "steady_overlaps", "point_frame", "comparison_frame"]

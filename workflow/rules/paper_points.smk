@@ -1,0 +1,85 @@
+# The paper's own ten simulations at its scale (README: "The paper's ten simulations"), from
+# their own config file (config key paper_points_config, default config/paper_points.yaml).
+# `snakemake --cores 2 paper_points`; not part of `all` (the figures overlay the shipped
+# reduction in reference/paper_points/, config key paper_points_reference).
+import yaml
+from snakemake.utils import validate as _validate
+from silodem.campaign import paper_points_table
+
+PP_CONFIG_FILE = config.get("paper_points_config", "config/paper_points.yaml")
+with open(PP_CONFIG_FILE) as _f:
+    PP = yaml.safe_load(_f)
+_validate(PP, "../schemas/paper_points.schema.yaml")
+PP_RUNS = {r["name"]: r for r in paper_points_table(PP)}
+PP_DIR = PP.get("results_dir", "results/paper_points")
+
+
+rule paper_points_fill:
+    output:
+        f"{PP_DIR}/fills/{{name}}.fill",
+    wildcard_constraints:
+        name="|".join(sorted(PP_RUNS)),
+    params:
+        spec=lambda w: PP_RUNS[w.name]["spec"],
+        results_version=RESULTS_VERSION,
+    log:
+        f"{PP_DIR}/logs/fill/{{name}}.log",
+    benchmark:
+        f"{PP_DIR}/benchmarks/fill/{{name}}.tsv"
+    threads: PP["threads_per_simulation"]
+    resources:
+        runtime=PP["resources"]["simulate_runtime_min"],
+        mem_mb=PP["resources"]["simulate_mem_mb"],
+    script:
+        "../scripts/fill.py"
+
+
+rule paper_points_run:
+    input:
+        fill=f"{PP_DIR}/fills/{{name}}.fill",
+    output:
+        run=f"{PP_DIR}/runs/{{name}}.nc",
+    wildcard_constraints:
+        name="|".join(sorted(PP_RUNS)),
+    params:
+        spec=lambda w: PP_RUNS[w.name]["spec"],
+        results_version=RESULTS_VERSION,
+    log:
+        f"{PP_DIR}/logs/run/{{name}}.log",
+    benchmark:
+        f"{PP_DIR}/benchmarks/run/{{name}}.tsv"
+    threads: PP["threads_per_simulation"]
+    resources:
+        runtime=PP["resources"]["simulate_runtime_min"],
+        mem_mb=PP["resources"]["simulate_mem_mb"],
+    script:
+        "../scripts/simulate.py"
+
+
+PP_GROUPS = list(dict.fromkeys(r["group"] for r in PP_RUNS.values()))
+
+
+rule paper_points_table:
+    input:
+        runs=[f"{PP_DIR}/runs/{name}.nc" for name in PP_RUNS],
+    output:
+        points=report(f"{PP_DIR}/points.csv", caption="../report/paper_points.rst", category="Paper's points"),
+        comparison=f"{PP_DIR}/comparison.csv",
+        datasets=[f"{PP_DIR}/points_{g}.nc" for g in PP_GROUPS],
+    params:
+        runs=[{k: r[k] for k in ("name", "group", "point", "chi_f", "seed")} for r in PP_RUNS.values()],
+        groups=PP_GROUPS,
+        config=PP,
+        analysis_version=ANALYSIS_VERSION,
+    log:
+        f"{PP_DIR}/logs/paper_points_table.log",
+    resources:
+        runtime=10,
+        mem_mb=4000,
+    script:
+        "../scripts/paper_points_table.py"
+
+
+rule paper_points:
+    input:
+        rules.paper_points_table.output,

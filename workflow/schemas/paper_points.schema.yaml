@@ -1,0 +1,58 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: the paper's own simulations at its scale (config/paper_points.yaml)
+type: object
+additionalProperties: false
+definitions:
+  chi_list:
+    type: array
+    items: {type: number, minimum: 0, maximum: 1}
+    minItems: 1
+    uniqueItems: true
+properties:
+  results_dir: {type: string, description: "folder of the outputs (default results/paper_points)"}
+  seeds:
+    type: array
+    items: {type: integer, minimum: 0}
+    minItems: 1
+    uniqueItems: true
+  threads_per_simulation: {type: integer, minimum: 1}
+  run: {type: object, description: silodem run-spec keys shared by every run}
+  points:
+    type: object
+    minProperties: 1
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      properties:
+        label: {type: string}
+        chi_f: {$ref: "#/definitions/chi_list"}
+        spec: {type: object, description: "silodem run-spec keys of the point (checked by silodem.spec.load_spec)"}
+      required: [label, chi_f, spec]
+  extra:
+    type: object
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      properties:
+        label: {type: string}
+        point: {type: string, description: the point whose spec this run starts from}
+        chi_f: {type: number, minimum: 0, maximum: 1}
+        spec: {type: object, description: run-spec keys merged over the point's}
+      required: [label, point, chi_f, spec]
+  analysis:
+    type: object
+    additionalProperties: false
+    properties:
+      annulus_width_over_r_fine: {type: number, exclusiveMinimum: 0}
+      blocks: {type: integer, minimum: 5}
+    required: [annulus_width_over_r_fine, blocks]
+  resources:
+    type: object
+    additionalProperties: false
+    properties:
+      simulate_runtime_min: {type: integer, minimum: 1}
+      simulate_mem_mb: {type: integer, minimum: 1}
+    required: [simulate_runtime_min, simulate_mem_mb]
+required: [seeds, threads_per_simulation, run, points, analysis, resources]

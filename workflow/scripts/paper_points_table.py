@@ -1,0 +1,21 @@
+"""Snakemake adapter: the paper-points runs -> per-run table, comparison with the paper (CSV)
+and one outlet-profile dataset per group (netCDF)."""
+from silodem.cli import logged
+from silodem.provenance import provenance, write_csv_atomic
+from siloflow import paper_points
+from siloflow.datasets import case_dataset
+from siloflow.io import write_netcdf
+
+with logged(snakemake.log[0]) as log:
+    cfg = snakemake.params.config
+    a = cfg["analysis"]
+    runs = [dict(r, path=p) for r, p in zip(snakemake.params.runs, snakemake.input.runs)]
+    points = paper_points.point_frame(runs, a["annulus_width_over_r_fine"], a["blocks"])
+    print(points.to_string(), file=log)
+    write_csv_atomic(points, snakemake.output.points, cfg)
+    write_csv_atomic(paper_points.comparison_frame(points), snakemake.output.comparison, cfg)
+    for group, out in zip(snakemake.params.groups, snakemake.output.datasets):
+        ds = case_dataset([r["path"] for r in runs if r["group"] == group], group,
+                          a["annulus_width_over_r_fine"], a["blocks"])
+        ds.attrs.update({f"analysis_{k}": str(v) for k, v in provenance(cfg).items()})
+        write_netcdf(ds, out)
