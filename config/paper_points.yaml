@@ -27,10 +27,6 @@ points:                         # the paper's ten: one orifice per case, its fiv
       orifice_radius: 0.015
       silo_radius: 0.0322
       fill_height: 0.2575       # 4 silo diameters: 35,000 (chi_f = 0) to 118,000 (chi_f = 1) grains
-      # Fill speed cap: an impact overlap of 0.2 r_f (v_cap = 1.5 m/s) instead of 0.1 r_f
-      # (0.77 m/s): the grains poured into this 0.5 m column otherwise fall at the cap for
-      # 0.4 s (README: measured on a smaller case, W and the profiles do not move).
-      fill: {max_impact_overlap: 0.2}
       # the start-up ends when the crossing rate stops rising, in bins of 20 ms (>= 170
       # crossings at the steady rate of every chi_f)
       discharge: {transient_rate_bin: 0.02, max_time: 3.0}
@@ -46,8 +42,12 @@ points:                         # the paper's ten: one orifice per case, its fiv
       # 1.7 orifice diameters, at phi = 0.70, compressed) already has fine grains overlapping
       # by 0.61 r_f (README: measured; the blow-up guard is 0.8 r_f)
       fill_height: 0.3
+      # bins of 0.12 s hold >= 100 crossings of the pure coarse grains (830 per second)
       discharge: {transient_rate_bin: 0.12, max_time: 12.0}
-      checks: {max_overlap_fraction: 0.8}
+      # a chunk ends at each probe: 2 ms would be 28 steps of 72 us (Python-bound); 20 ms
+      # still gives >= 80 bulk samples in every steady window
+      probes: {interval: 0.02}
+      checks: {max_overlap_fraction: 0.8}  # the fines' overlaps under coarse grains (above)
 extra:                          # beside the ten, at one chi_f of case B: its fill height and softness
   B_fill_low:
     label: case B, fill height 0.15 m

@@ -115,6 +115,17 @@ class Fill:
                                                spec["silo_radius"])[0]
 
 
+def first_steady_bin(mass, mass_sq, start: int = 1):
+    """Index of the first bin j >= max(start, 1) whose crossed mass mass[j] [kg] is positive and
+    exceeds mass[j-1] by at most two standard errors, 2 sqrt(mass_sq[j-1] + mass_sq[j])
+    (Poisson counting; mass_sq: the sums of the squared grain masses): the flow rate has
+    stopped rising.  None if no bin qualifies."""
+    for j in range(max(1, start), len(mass)):
+        if mass[j] > 0 and mass[j] - mass[j - 1] <= 2.0 * math.sqrt(mass_sq[j - 1] + mass_sq[j]):
+            return j
+    return None
+
+
 def fill_speed_cap(values: dict, m_heavy: float) -> float:
     """Speed cap [m/s] while filling: fill.max_impact_overlap x r_small / sqrt(m_heavy / k_n),
     m_heavy [kg] the heaviest grain, r_small the smallest radius (r_f (1 - polydispersity)),
@@ -332,10 +343,8 @@ class Discharge:
 
     def _rate_transient_end(self, ev: dict, down: np.ndarray):
         """End [s] of the start-up by the crossing-rate rule (discharge.transient_rate_bin =
-        tau): the downward crossed mass is binned in [k tau, (k+1) tau); the start-up ends at
-        the end of the first complete bin k >= 1 whose mass exceeds bin k-1's by at most two
-        standard errors (Poisson counting: the square root of both bins' summed squared grain
-        masses), i.e. once the flow rate has stopped rising.  None while it still rises."""
+        tau, ``first_steady_bin``) from the downward crossings logged so far, binned in
+        [k tau, (k+1) tau); None while the rate still rises."""
         tau = self.v["discharge"]["transient_rate_bin"]
         touched = int(math.floor(self.t / tau)) + 1
         if self.rate_bins.shape[0] < touched:
@@ -344,13 +353,10 @@ class Discharge:
         m = ev["mass"][down]
         np.add.at(self.rate_bins[:, 0], k, m)
         np.add.at(self.rate_bins[:, 1], k, m * m)
-        complete = touched - 1
-        for j in range(max(1, self.rate_bins_checked), complete):
-            (m_prev, s_prev), (m_j, s_j) = self.rate_bins[j - 1], self.rate_bins[j]
-            if m_j > 0 and m_j - m_prev <= 2.0 * math.sqrt(s_prev + s_j):
-                return (j + 1) * tau
+        complete = touched - 1                       # bins 0 .. complete-1 are over
+        j = first_steady_bin(self.rate_bins[:complete, 0], self.rate_bins[:complete, 1], self.rate_bins_checked)
         self.rate_bins_checked = max(self.rate_bins_checked, complete)
-        return None
+        return None if j is None else (j + 1) * tau
 
     def _reinsert(self) -> None:
         a = self.sim.internal_arrays()

@@ -403,13 +403,14 @@ def fig1c(positions, radii, species, silo_radius, orifice_radius=None):
 
 # ---------------------------------------------------------------------------- Fig. 2
 @_figure_function
-def fig2(datasets):
+def fig2(datasets, paper_points=None):
     """Fig. 2: (a) W against R and (b) the bulk downward velocity v_S against R, per chi_f;
-    one column per case (seed means, error bars: standard errors; lines guide the eye)."""
+    one column per case (seed means, error bars: standard errors; lines guide the eye); stars:
+    the paper's ten simulations (``paper_points``: siloflow.paper_points.read_reference)."""
     cases = _cases(datasets) or ["-"]
     fig = _new_figure(4.3 * len(cases) + 1.9, 7.4)
     axes = fig.subplots(2, len(cases), squeeze=False)
-    chis = set()
+    chis, pp_drawn = set(), False
     for j, case in enumerate(cases):
         ds = (datasets or {}).get(case)
         for i, (name, scale, ylabel) in enumerate((("W", 1.0, r"$W$ [kg/s]"), ("v_S", MM, r"$v_S$ [mm/s]"))):
@@ -421,13 +422,21 @@ def fig2(datasets):
                     if _errorbar(ax, R * MM, m * scale, e * scale, chi=chi, line=True) is not None:
                         drawn = True
                         chis.add(float(chi))
+            pp = _pp_dataset(paper_points, case)
+            if pp is not None and name in pp:
+                for chi in pp.chi_f.values:
+                    R, m, e = _scalar_vs_R(pp, name, chi)
+                    if _pp_errorbar(ax, R * MM, m * scale, e * scale, chi):
+                        drawn = pp_drawn = True
+                        chis.add(float(chi))
             if not drawn:
                 _no_data(ax)
             ax.set_xlabel(r"$R$ [mm]")
             ax.set_ylabel(ylabel)
             ax.set_title(f"({'ab'[i]}) case {case}")
     if chis:
-        fig.legend(handles=_chi_handles(chis, line=True), loc="outside right center")
+        fig.legend(handles=_chi_handles(chis, line=True) + ([_pp_handle()] if pp_drawn else []),
+                   loc="outside right center")
     fig.suptitle(f"Fig. 2: flow rate and bulk velocity against R, {SIM}")
     return fig
 
@@ -559,6 +568,71 @@ def _col(df, name):
     return df[name].to_numpy(dtype=float) if name in df else np.full(len(df), np.nan)
 
 
+# ------------------------------------------------------- the paper's ten simulations
+#: the paper's own simulations at its scale (siloflow.paper_points.read_reference): stars
+#: coloured by chi_f, black edge, in every figure that shows them
+PP_MARKER = dict(marker="*", markeredgecolor="k", markeredgewidth=0.7)
+PP_LABEL = "the paper's ten simulations\n(its R and grain numbers)"
+
+
+def _pp_handle():
+    return Line2D([], [], ls="none", color="0.6", markerfacecolor="0.6", markersize=14, label=PP_LABEL, **PP_MARKER)
+
+
+def _pp_errorbar(ax, x, y, yerr, chi, size=14):
+    """Error bars of the finite points in the paper-points style; True if any was drawn."""
+    x, y = np.atleast_1d(np.asarray(x, float)), np.atleast_1d(np.asarray(y, float))
+    ok = np.isfinite(x) & np.isfinite(y)
+    if not ok.any():
+        return False
+    colour = chi_style(chi)["color"]
+    ye = None if yerr is None else _clean_err(np.atleast_1d(yerr))[ok]
+    ax.errorbar(x[ok], y[ok], ye, ls="none", elinewidth=1.0, color=colour, markerfacecolor=colour,
+                markersize=size, zorder=6, **PP_MARKER)
+    return True
+
+
+def _pp_rows(paper_points, case):
+    """Rows of the paper-points table of one case's ten-point group (not the extra runs)."""
+    if paper_points is None:
+        return None
+    table = paper_points[0]
+    rows = table[table.group == case]
+    return rows if len(rows) else None
+
+
+def _pp_dataset(paper_points, case):
+    return None if paper_points is None else paper_points[1].get(case)
+
+
+def _pp_runs(ax, paper_points, x, y, yerr=None):
+    """Every one of the ten points (both cases) on a per-run axis; True if any was drawn."""
+    drawn = False
+    for case in ("A", "B"):
+        rows = _pp_rows(paper_points, case)
+        if rows is None:
+            continue
+        for chi, s in rows.groupby("chi_f", sort=True):
+            drawn |= _pp_errorbar(ax, x(s), y(s), None if yerr is None else yerr(s), chi)
+    return drawn
+
+
+def _pp_profiles(ax, paper_points, case, name, scale_x, scale_y=None):
+    """The case's points' outlet profile ``name`` (largest, i.e. only, R); True if drawn."""
+    d = _pp_dataset(paper_points, case)
+    drawn = False
+    if d is None or name not in d:
+        return drawn
+    for chi in d.chi_f.values:
+        R = _largest_R(d, chi)
+        if R is None:
+            continue
+        r, v, e = _profile(d, name, chi, R, "all")
+        sy = 1.0 if scale_y is None else scale_y(R)
+        drawn |= _pp_errorbar(ax, scale_x(r, R), v / sy, e / sy, chi, size=9)
+    return drawn
+
+
 @_figure_function
 def fig4(per_run, constants):
     """Fig. 4: dimensionless Beverloo collapse, (W / (rho_B sqrt(g) d_e^(5/2)))^(2/5) against
@@ -643,10 +717,11 @@ def _species_fit(profile_fits, case, chi, R, species):
 
 
 @_figure_function
-def fig5(datasets, profile_fits):
+def fig5(datasets, profile_fits, paper_points=None):
     """Fig. 5: (a) V(r) of the coarse and the fine grains of case A at the chi_f closest to 0.5
     and the largest R, with sqrt(2gR)(1-(r/R)^2)^(1/2) and the per-species fit (dashed);
-    (b) V / sqrt(2gR) against r/R for every chi_f (species 'all', largest R), case A and B."""
+    (b) V / sqrt(2gR) against r/R for every chi_f (species 'all', largest R), case A and B;
+    stars: the paper's ten simulations (``paper_points``)."""
     fig = _new_figure(11.6, 8.8)
     axes = fig.subplot_mosaic([["coarse", "fine"], ["A", "B"]])
     ds = (datasets or {}).get("A")
@@ -667,7 +742,7 @@ def fig5(datasets, profile_fits):
             ax.set_title(rf"(a) {sp}, case A, $\chi_f$ = {chi_sel:g}, $R$ = {R_sel * MM:.3g} mm")
         ax.set_xlabel(r"$r$ [mm]")
         ax.set_ylabel(r"$V$ [m/s]")
-    chis = set()
+    chis, pp_drawn = set(), False
     for case in ("A", "B"):
         ax = axes[case]
         d = (datasets or {}).get(case)
@@ -683,6 +758,10 @@ def fig5(datasets, profile_fits):
                     drawn = True
                     chis.add(float(chi))
                     Rs.add(R)
+        pp = _pp_profiles(ax, paper_points, case, "V", lambda r, R: r / R, lambda R: math.sqrt(2 * G * R))
+        if pp:
+            pp_drawn = drawn = True
+            Rs |= {float(R) for R in _pp_dataset(paper_points, case).R.values}
         xx = np.linspace(0, 1, 200)
         if drawn:
             ax.plot(xx, np.sqrt(1 - xx**2), color="k", lw=1.6, label=r"$[1-(r/R)^2]^{1/2}$")
@@ -692,7 +771,7 @@ def fig5(datasets, profile_fits):
         else:
             _no_data(ax)
         _label_scaled_panel(ax, case, Rs, r"$V/\sqrt{2gR}$")
-    return _finish(fig, chis, f"Fig. 5: outlet velocity profiles, {SIM}")
+    return _finish(fig, chis, f"Fig. 5: outlet velocity profiles, {SIM}", pp_drawn)
 
 
 def _label_scaled_panel(ax, case, Rs, ylabel):
@@ -703,10 +782,11 @@ def _label_scaled_panel(ax, case, Rs, ylabel):
     ax.set_ylabel(ylabel)
 
 
-def _finish(fig, chis, title):
-    """Shared chi_f legend on the right and the figure title."""
+def _finish(fig, chis, title, paper_points_drawn=False):
+    """Shared chi_f legend on the right (with the paper points' entry) and the figure title."""
     if chis:
-        fig.legend(handles=_chi_handles(chis), loc="outside right center")
+        fig.legend(handles=_chi_handles(chis) + ([_pp_handle()] if paper_points_drawn else []),
+                   loc="outside right center")
     fig.suptitle(title)
     return fig
 
@@ -727,14 +807,15 @@ def _phi_c_fixed_nu(r, phi, err, R, inside, nu=4.0):
 
 
 @_figure_function
-def fig6(datasets, profile_fits):
+def fig6(datasets, profile_fits, paper_points=None):
     """Fig. 6: (a) fraction of fine crossings per annulus (width r_f) against r, case A, each
     chi_f at its largest R, dashed lines: the bulk fine number fraction; (b) phi(r) against
     r/R for case A and case B with phi_c (1 - (r/R)^2)^(1/4) (dashed; phi_c fitted with
-    nu = 4) for the monodisperse limits chi_f = 0 and 1."""
+    nu = 4) for the monodisperse limits chi_f = 0 and 1; stars: the paper's ten simulations
+    (``paper_points``; in (a) at their own R)."""
     fig = _new_figure(12.0, 8.8)
     axes = fig.subplot_mosaic([["a", "a"], ["A", "B"]], height_ratios=[1, 1.15])
-    chis = set()
+    chis, pp_drawn = set(), False
     ax = axes["a"]
     ds = (datasets or {}).get("A")
     drawn, Rs = False, set()
@@ -753,6 +834,16 @@ def fig6(datasets, profile_fits):
                 bulk = np.nanmean(_var(ds, "fine_number_fraction", chi_f=chi, R=R))
                 if np.isfinite(bulk):
                     ax.axhline(bulk, color=chi_style(chi)["color"], ls="--", lw=1.3)
+    pp = _pp_dataset(paper_points, "A")
+    if pp is not None and "fine_fraction" in pp:
+        for chi in pp.chi_f.values:
+            R = _largest_R(pp, chi)
+            if R is not None and 0 < float(chi) < 1:
+                r, f, e = _profile(pp, "fine_fraction", chi, R)
+                if _pp_errorbar(ax, r * MM, f, e, chi, size=9):
+                    drawn = pp_drawn = True
+                    Rs.add(R)
+                    chis.add(float(chi))
     if drawn:
         ax.set_ylim(-0.05, 1.05)
         ax.set_xlim(left=0)
@@ -787,6 +878,9 @@ def fig6(datasets, profile_fits):
                         fit_lines.append(ax.plot(xx, models.volume_fraction_profile(xx, 1.0, pc[0], 4.0),
                                                  color=chi_style(chi)["color"], ls="--", lw=1.5,
                                                  label=rf"$\chi_f$ = {float(chi):g}: $\phi_c$ = {_pm(*pc, digits=3)}")[0])
+        if _pp_profiles(ax, paper_points, case, "phi", lambda r, R: r / R):
+            pp_drawn = drawn = True
+            Rs |= {float(R) for R in _pp_dataset(paper_points, case).R.values}
         if drawn:
             ax.set_xlim(0, 1.03)
             ax.set_ylim(0, min(1.05, ax.get_ylim()[1]))      # phi <= 1; noisier points are clipped
@@ -795,16 +889,17 @@ def fig6(datasets, profile_fits):
         else:
             _no_data(ax)
         _label_scaled_panel(ax, case, Rs, r"volume fraction $\phi$")
-    return _finish(fig, chis, f"Fig. 6: fine fraction and volume fraction at the outlet, {SIM}")
+    return _finish(fig, chis, f"Fig. 6: fine fraction and volume fraction at the outlet, {SIM}", pp_drawn)
 
 
 # ---------------------------------------------------------------------------- Fig. 7
 @_figure_function
-def fig7(per_run, constants):
+def fig7(per_run, constants, paper_points=None):
     """Fig. 7: (a) Omega phi_c = W / (rho pi sqrt(g) R^(5/2)) against R per chi_f with the
     per-chi_f saturation fits phi_inf (1 - exp(-R/alpha)) (one panel per case); (b) the
     collapse against R' = R/r_e with the Eq. 7 fit (solid) and the paper's curve (dash-dot);
-    the inset lists the fitted phi_inf, alpha next to the paper's 0.638 and 8.524."""
+    the inset lists the fitted phi_inf, alpha next to the paper's 0.638 and 8.524; stars: the
+    paper's ten simulations (``paper_points``), not part of the fits."""
     df = _finite_rows(per_run, ["omega_phi_c", "R", "R_prime"]) if per_run is not None else None
     cases = sorted(df.case.unique()) if df is not None and len(df) else []
     panel_cases = ["A", "B"] + [c for c in cases if c not in ("A", "B")]
@@ -835,6 +930,13 @@ def fig7(per_run, constants):
                     lab = st["label"] + ": no fit"
                 handles.append(Line2D([], [], ls="-" if fitted else "none", lw=1.3,
                                       **_marker_kw(chi, _case_filled(case)), label=lab))
+        pp = _pp_rows(paper_points, case)
+        if pp is not None:
+            for chi, t in pp.groupby("chi_f", sort=True):
+                if _pp_errorbar(ax, t.R * MM, t.omega_phi_c, t.omega_phi_c_err, chi):
+                    all_chis.add(float(chi))
+                    if not any(h.get_label() == PP_LABEL for h in handles):
+                        handles.append(_pp_handle())
         if handles:
             ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=1, frameon=False,
                       title=r"fits $\phi_\infty(1 - e^{-R/\alpha})$")
@@ -847,8 +949,11 @@ def fig7(per_run, constants):
     drawn_chis, drawn_cases = _plot_runs(ax, df, "R_prime", "omega_phi_c",
                                          (lambda s: _col(s, "omega_phi_c_err")) if df is not None else None)
     lines = []
+    if _pp_runs(ax, paper_points, lambda t: _col(t, "R_prime"), lambda t: _col(t, "omega_phi_c"),
+                lambda t: _col(t, "omega_phi_c_err")):
+        lines.append(_pp_handle())
     if drawn_chis:
-        xmax = float(df.R_prime.max())
+        xmax = float(max(df.R_prime.max(), np.nanmax(paper_points[0].R_prime) if paper_points is not None else 0))
         xx = np.linspace(0, 1.1 * xmax, 200)
         pi_, al = _const(constants, "phi_inf"), _const(constants, "alpha")
         if pi_ is not None and al is not None and al[0] > 0:
@@ -875,11 +980,12 @@ def fig7(per_run, constants):
 
 # ---------------------------------------------------------------------------- Fig. 8
 @_figure_function
-def fig8(per_run, constants):
+def fig8(per_run, constants, paper_points=None):
     """Fig. 8: W / (rho sqrt(g) r_e^(5/2)) against R/r_e, every run, with Eq. 8
     pi phi_inf (1 - exp(-x/alpha)) x^(5/2) for the fitted (solid) and the paper's (dash-dot)
     phi_inf, alpha, and Beverloo (dashed) in the same variables, 2^(5/2) C <phi_B> (x - k)^(5/2)
-    (rho_B / rho = the mean phi_B of the runs); inset: the same on log-log axes."""
+    (rho_B / rho = the mean phi_B of the runs); inset: the same on log-log axes; stars: the
+    paper's ten simulations (``paper_points``), not part of the fits."""
     fig = _new_figure(9.4, 6.4)
     ax = fig.add_subplot()
     ins = ax.inset_axes([0.09, 0.50, 0.36, 0.44])
@@ -897,8 +1003,13 @@ def fig8(per_run, constants):
     chis, cases = _plot_runs(ax, df, x, y, yerr)
     _plot_runs(ins, df, x, y, None)
     extra = []
+    pp_x = pp_y = np.zeros(0)
+    if _pp_runs(ax, paper_points, x, y, yerr):
+        _pp_runs(ins, paper_points, x, y)
+        extra.append(_pp_handle())
+        pp_x, pp_y = x(paper_points[0]), y(paper_points[0])
     if chis:
-        xs, ys = x(df), y(df)
+        xs, ys = np.concatenate([x(df), pp_x]), np.concatenate([y(df), pp_y])
         lo, hi = float(np.nanmin(xs)), float(np.nanmax(xs))
         xx = np.linspace(0.0, 1.08 * hi, 300)
         xl = np.geomspace(0.85 * lo, 1.15 * hi, 200)

@@ -54,6 +54,7 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
         row = dict(name=r["name"], group=r["group"], point=r["point"], case=spec["case"], chi_f=float(r["chi_f"]),
                    seed=int(r["seed"]), R=float(spec["orifice_radius"]), silo_radius=float(spec["silo_radius"]),
                    fill_height=float(a["fill_height_m"]), kn=float(spec["contact"]["kn"]),
+                   r_e=q["meta"]["r_e"], R_prime=q["meta"]["R_prime"], rho=q["meta"]["rho"],
                    n_particles=int(a["n_particles"]), status=a["status"],
                    steady_start_s=float(a["steady_start_s"]), steady_end_s=float(a["steady_end_s"]),
                    steady_crossings=int(a["steady_crossings"]), dt_s=float(a["dt_s"]),
@@ -98,4 +99,20 @@ def comparison_frame(points: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-__all__ = ["PAPER", "steady_overlaps", "point_frame", "comparison_frame"]
+def read_reference(folder, groups=("A", "B")) -> tuple[pd.DataFrame, dict]:
+    """(points table, {group: outlet-profile Dataset}) of a paper-points folder (the shipped
+    reference/paper_points/ or results/paper_points/), for the figures' overlays."""
+    import pathlib
+    folder = pathlib.Path(folder)
+    missing = [str(p) for p in [folder / "points.csv", *(folder / f"points_{g}.nc" for g in groups)] if not p.exists()]
+    if missing:
+        raise FileNotFoundError(f"paper points: {', '.join(missing)} not found (build them with "
+                                "`snakemake --cores 2 paper_points` or set paper_points_reference)")
+    datasets = {}
+    for g in groups:
+        with xr.open_dataset(folder / f"points_{g}.nc") as ds:
+            datasets[g] = ds.load()
+    return pd.read_csv(folder / "points.csv", comment="#"), datasets
+
+
+__all__ = ["PAPER", "steady_overlaps", "point_frame", "comparison_frame", "read_reference"]

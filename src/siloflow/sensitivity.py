@@ -68,6 +68,7 @@ def run_quantities(path, dr_fraction: float = 1.0, blocks: int = 10) -> dict:
         out["fine_fraction_ratio"] = _fine_fraction_ratio(ds, run, chi, R)
     spec = json.loads(ds.attrs["runs"])[0]
     out["meta"] = dict(status=attrs["status"], n_particles=int(attrs["n_particles"]),
+                       r_e=float(run.r_e), R_prime=float(run.R_prime), rho=rho,
                        steady_crossings=int(attrs["steady_crossings"]),
                        fill_bulk_volume_fraction=float(attrs.get("fill_bulk_volume_fraction", math.nan)),
                        fill_protocol=attrs.get("fill_protocol", ""),

@@ -7,6 +7,15 @@ ANALYSIS = dict(
     per_run=rules.fit.output.per_run,
     profile_fits=rules.fit.output.profile_fits,
 )
+# The paper's ten simulations, overlaid on Figs. 2, 5-8: the shipped reduction
+# (reference/paper_points/) or a rebuilt one (results/paper_points); null: no overlay.
+PP_REFERENCE = config.get("paper_points_reference")
+PP_FIGURES = ("fig2", "fig5", "fig6", "fig7", "fig8")
+PP_INPUT = (
+    dict(pp_points=f"{PP_REFERENCE}/points.csv", pp_datasets=[f"{PP_REFERENCE}/points_{g}.nc" for g in ("A", "B")])
+    if PP_REFERENCE
+    else {}
+)
 
 
 rule fig1b:
@@ -49,6 +58,7 @@ for _name in FIGURES[2:]:
             _name
         input:
             **ANALYSIS,
+            **(PP_INPUT if _name in PP_FIGURES else {}),
         params:
             analysis_version=ANALYSIS_VERSION,
         output:

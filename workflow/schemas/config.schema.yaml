@@ -97,4 +97,10 @@ properties:
   sensitivity_config:
     type: string
     description: the sensitivity study's own config file (default config/sensitivity.yaml)
+  paper_points_config:
+    type: string
+    description: the paper-points campaign's own config file (default config/paper_points.yaml)
+  paper_points_reference:
+    type: [string, "null"]
+    description: folder of the paper points overlaid on Figs. 2, 5-8 (points.csv, points_A.nc, points_B.nc); null for none
 required: [campaign, seeds, threads_per_simulation, run, analysis, engine, resources]

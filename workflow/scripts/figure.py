@@ -1,5 +1,6 @@
 """Snakemake adapter: draw one paper figure (the rule's name) from the analysis products."""
 import json
+import pathlib
 
 import pandas as pd
 import xarray as xr
@@ -9,6 +10,7 @@ from silodem.cli import logged
 from silodem.presets import CASES
 from siloflow import figures
 from siloflow.io import read_datasets
+from siloflow.paper_points import read_reference
 
 with logged(snakemake.log[0]) as log:
     name = snakemake.rule
@@ -29,4 +31,7 @@ with logged(snakemake.log[0]) as log:
         args = {"fig2": (datasets,), "fig3": (datasets, constants), "fig4": (per_run, constants),
                 "fig5": (datasets, profile_fits), "fig6": (datasets, profile_fits),
                 "fig7": (per_run, constants), "fig8": (per_run, constants)}[name]
-        getattr(figures, name)(out, *args)
+        extra = {}
+        if "pp_points" in snakemake.input.keys():
+            extra["paper_points"] = read_reference(pathlib.Path(snakemake.input.pp_points).parent)
+        getattr(figures, name)(out, *args, **extra)

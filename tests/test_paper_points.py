@@ -1,0 +1,181 @@
+"""The paper's ten simulations at its scale: the crossing-rate rule for the start-up transient,
+the campaign config and its run table (silodem.campaign.paper_points_table), the workflow
+target on a tiny config end to end, and the shipped reduction (reference/paper_points/)."""
+import copy
+import math
+import pathlib
+import shutil
+import subprocess
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+import yaml
+
+from silodem.campaign import paper_points_table
+from silodem.silo import first_steady_bin
+from silodem.spec import SpecError, load_spec
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+CONFIG = yaml.safe_load((ROOT / "config/paper_points.yaml").read_text())
+TINY = yaml.safe_load((ROOT / "config/paper_points_ci.yaml").read_text())
+
+
+def _binned(rate, tau, rng, mass=1e-5):
+    """Downward crossed mass and sum of squared masses per bin of tau [s] for Poisson
+    crossings of grains of ``mass`` [kg] at rate(t) [1/s] (the bin-centre rate)."""
+    t = (np.arange(rate.size) + 0.5) * tau
+    n = rng.poisson(rate * tau)
+    return n * mass, n * mass**2, t
+
+
+def test_first_steady_bin_waits_for_the_end_of_the_rise():
+    """A rate rising linearly over 0.1 s to 10,000/s, then constant: in 200 realisations the
+    rule never fires while the rate still rises by more than 25 % per bin, and fires within
+    three bins of the end of the rise in 95 % of them; a constant rate fires at the first
+    comparison; zero flow (a clog) never does."""
+    tau, rng = 0.01, np.random.default_rng(0)
+    t = (np.arange(40) + 0.5) * tau
+    rate = 1e4 * np.clip(t / 0.1, 0, 1)
+    late = 0
+    for _ in range(200):
+        m, m2, _ = _binned(rate, tau, rng)
+        j = first_steady_bin(m, m2)
+        assert j is not None
+        assert rate[j] / max(rate[j - 1], 1.0) <= 1.25
+        late += j > 9 + 3
+    assert late <= 10
+    m, m2, _ = _binned(np.full(10, 1e4), tau, rng)
+    assert first_steady_bin(m, m2) == 1
+    assert first_steady_bin(np.zeros(10), np.zeros(10)) is None
+    assert first_steady_bin(m, m2, start=4) == 4
+
+
+def test_rate_rule_spec_errors():
+    base = {"case": "A", "chi_f": 0.5, "silo_radius": 0.012, "fill_height": 0.02, "orifice_radius": 0.005}
+    with pytest.raises(SpecError, match="only one of 'discharge.transient_time' and 'discharge.transient_rate_bin'"):
+        load_spec(base, ["discharge.transient_time=0.1", "discharge.transient_rate_bin=0.01"])
+    with pytest.raises(SpecError, match="transient_rate_bin"):
+        load_spec(base, ["discharge.transient_rate_bin=-0.01"])
+
+
+def test_config_holds_the_paper_s_ten_simulations():
+    """config/paper_points.yaml: case A at R = 15 mm and case B at R = 75 mm, the paper's five
+    chi_f each; the silo from N_f = 1.2e5 fine grains at four silo diameters (R_S =
+    (N_f r_f^3 / (6 phi))^(1/3), phi = 0.6), so that case A's pure-fine run holds 1.2e5 grains
+    in a fill of four diameters; at least 5000 steady crossings per run; the extra runs of
+    case B share its spec but their own keys."""
+    rows = paper_points_table(CONFIG)
+    ten = [r for r in rows if r["group"] in ("A", "B")]
+    assert sorted((r["group"], r["chi_f"]) for r in ten) == sorted(
+        [("A", c) for c in (0.0, 0.25, 0.5, 0.75, 1.0)] + [("B", c) for c in (0.0, 0.02, 0.06, 0.16, 1.0)])
+    for r in ten:
+        spec = load_spec(r["spec"])
+        assert spec["orifice_radius"] == {"A": 0.015, "B": 0.075}[r["group"]]
+        silo = (1.2e5 * spec["r_fine"] ** 3 / (6 * 0.6)) ** (1 / 3)
+        assert spec["silo_radius"] == pytest.approx(silo, rel=0.005)
+        assert spec["discharge"]["steady_crossings"] >= 5000
+    a1 = load_spec(next(r["spec"] for r in rows if r["name"] == "A_chi1_s1"))
+    assert a1.derived["n_particles"] == pytest.approx(1.2e5, rel=0.01)
+    assert a1["fill_height"] == pytest.approx(4 * 2 * a1["silo_radius"], rel=0.001)
+    stiff = load_spec(next(r["spec"] for r in rows if r["group"] == "B_stiff"))
+    soft = load_spec(next(r["spec"] for r in rows if r["group"] == "B" and r["chi_f"] == 0.16))
+    m_c = {k: s["density"] * 4 / 3 * math.pi * s["r_coarse"] ** 3 for k, s in (("B", stiff),)}["B"]
+    a0 = load_spec(next(r["spec"] for r in rows if r["name"] == "A_chi0_s1"))
+    m_a = a0["density"] * 4 / 3 * math.pi * a0["r_coarse"] ** 3
+    # k_n d / (m g) of the stiff case-B coarse grains equals case A's
+    assert stiff["contact"]["kn"] * 2 * stiff["r_coarse"] / m_c == pytest.approx(
+        a0["contact"]["kn"] * 2 * a0["r_coarse"] / m_a, rel=0.001)
+    assert stiff["contact"]["kt"] == pytest.approx(2 / 7 * stiff["contact"]["kn"], rel=1e-6)
+    ratio = math.sqrt(stiff["contact"]["kn"] / soft["contact"]["kn"])
+    for k in ("gamma_n", "gamma_t"):
+        assert stiff["contact"][k] == pytest.approx(soft["contact"][k] * ratio, rel=0.001)
+    assert {k: v for k, v in stiff.values.items() if k != "contact"} == \
+        {k: v for k, v in soft.values.items() if k != "contact"}
+
+
+def test_paper_points_table_names_bad_entries():
+    rows = paper_points_table(TINY)
+    assert [r["name"] for r in rows] == ["A_chi0_s1", "A_chi1_s1", "B_chi1_s1", "A_low_fill_chi1_s1"]
+    low = next(r for r in rows if r["group"] == "A_low_fill")
+    assert low["point"] == "A" and low["spec"]["fill_height"] == 0.018
+    assert low["spec"]["orifice_radius"] == TINY["points"]["A"]["spec"]["orifice_radius"]
+    bad = copy.deepcopy(TINY)
+    bad["extra"]["A_low_fill"]["point"] = "C"
+    with pytest.raises(ValueError, match="extra 'A_low_fill' names point 'C'"):
+        paper_points_table(bad)
+    bad = copy.deepcopy(TINY)
+    bad["points"]["B"]["spec"]["silo_radius"] = -1
+    with pytest.raises(ValueError, match=r"paper points 'B', chi_f = 1.0: 'silo_radius'"):
+        paper_points_table(bad)
+
+
+def test_dry_run_plans_the_ten_points(tmp_path):
+    work = tmp_path / "wf"
+    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    res = subprocess.run(["snakemake", "-n", "--cores", "2", "paper_points"], cwd=work, capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr + res.stdout
+    n = len(paper_points_table(CONFIG))
+    stats = {line.split()[0]: line.split()[1] for line in res.stdout.splitlines() if line.startswith("paper_points")}
+    assert int(stats["paper_points_run"]) == n and int(stats["paper_points_fill"]) == n
+    assert int(stats["paper_points_table"]) == 1
+
+
+def test_tiny_campaign_end_to_end(tmp_path):
+    """`snakemake paper_points` with config/paper_points_ci.yaml on a fresh copy: every run
+    opens its steady window by the crossing-rate rule (a multiple of the bin, after the
+    orifice opened); points.csv holds one row per run with W equal to the run file's own
+    flow rate and Omega phi_c = W / (rho pi sqrt(g) R^2.5); comparison.csv sets the paper's
+    values beside them; one profile dataset per group; CSVs carry provenance; the figures
+    with the overlay build from the results folder."""
+    from silodem.summary import flow_rate
+    from siloflow import figures
+    from siloflow.paper_points import read_reference
+
+    work = tmp_path / "wf"
+    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    cmd = ["snakemake", "--cores", "2", "paper_points", "--config", "paper_points_config=config/paper_points_ci.yaml"]
+    res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1200)
+    assert res.returncode == 0, res.stderr[-4000:]
+    out = work / TINY["results_dir"]
+    points = pd.read_csv(out / "points.csv", comment="#")
+    assert list(points.name) == [r["name"] for r in paper_points_table(TINY)]
+    for _, p in points.iterrows():
+        with xr.open_dataset(out / "runs" / f"{p['name']}.nc") as run:
+            a = run.attrs
+            tau = yaml.safe_load(a["spec_yaml"])["discharge"]["transient_rate_bin"]
+            assert a["steady_start_rule"].startswith("crossing rate stopped rising")
+            assert a["steady_start_s"] > 0 and (a["steady_start_s"] / tau) == pytest.approx(
+                round(a["steady_start_s"] / tau), abs=1e-9)
+            sel = (run.direction.values < 0) & (run.crossing_time.values >= a["steady_start_s"])
+            W, _, _ = flow_rate(run.crossing_time.values[sel], run.mass.values[sel], a["steady_start_s"],
+                                a["steady_end_s"], TINY["analysis"]["blocks"])
+        assert p.W == pytest.approx(W, rel=1e-9)
+        assert p.omega_phi_c == pytest.approx(p.W / (p.rho * math.pi * math.sqrt(9.81) * p.R ** 2.5), rel=1e-6)
+        assert p.n_particles > 0 and p.overlap_max_m > 0 and p.fill_wall_clock_s > 0
+    comp = pd.read_csv(out / "comparison.csv", comment="#")
+    w = comp[comp.quantity == "W_over_eq8"].set_index("name")
+    assert set(w.index) == set(points.name)
+    assert np.allclose(w.loc[points.name, "value"].to_numpy(), points.W_over_eq8.to_numpy())
+    assert set(comp[comp.quantity == "vc_scaled"].paper) == {1.0}
+    ratio = comp[comp.quantity == "W_ratio_fine_over_coarse"]
+    assert list(ratio.group) == ["A"]
+    a_pts = points[points.group == "A"].set_index("chi_f")
+    assert ratio.value.iloc[0] == pytest.approx(a_pts.W[1.0] / a_pts.W[0.0])
+    for g in ("A", "B", "A_low_fill"):
+        with xr.open_dataset(out / f"points_{g}.nc") as ds:
+            assert "V" in ds and "phi" in ds and ds.sizes["chi_f"] == len(points[points.group == g])
+            assert "analysis_git_revision" in ds.attrs
+    assert (out / "points.csv").read_text().startswith("# silodem_version:")
+    pp = read_reference(out)
+    fig = figures.fig7(tmp_path / "fig7.pdf", None, {}, paper_points=pp)
+    stars = [ln for ax in fig.axes for ln in ax.lines if ln.get_marker() == "*"]
+    drawn = np.sort(np.concatenate([ln.get_ydata() for ln in stars if len(ln.get_xdata()) and
+                                    ln.axes.get_xlabel().startswith("$R'")]))
+    assert np.allclose(drawn, np.sort(points[points.group.isin(["A", "B"])].omega_phi_c))
+    for name in ("fig2", "fig5", "fig6", "fig8"):
+        args = {"fig2": ({},), "fig5": ({}, {}), "fig6": ({}, {}), "fig8": (None, {})}[name]
+        getattr(figures, name)(tmp_path / f"{name}.pdf", *args, paper_points=pp)
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
