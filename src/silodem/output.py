@@ -89,6 +89,7 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
         "steps": run.steps_run,
         "dt_s": run.sim.dt,
         "wall_clock_s": run.wall_s,
+        "wall_clock_transient_s": run.wall_at_steady_start if run.steady_start is not None else run.wall_s,
         "fill_wall_clock_s": fill_wall_s,
         "particle_steps_per_s": run.sim.n_particles * run.steps_run / run.wall_s if run.wall_s > 0 else np.nan,
     })

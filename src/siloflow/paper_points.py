@@ -59,6 +59,7 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
                    steady_start_s=float(a["steady_start_s"]), steady_end_s=float(a["steady_end_s"]),
                    steady_crossings=int(a["steady_crossings"]), dt_s=float(a["dt_s"]),
                    fill_wall_clock_s=float(a["fill_wall_clock_s"]), run_wall_clock_s=float(a["wall_clock_s"]),
+                   transient_wall_clock_s=float(a.get("wall_clock_transient_s", math.nan)),
                    particle_steps_per_s=float(a["particle_steps_per_s"]),
                    fill_bulk_volume_fraction=float(a.get("fill_bulk_volume_fraction", math.nan)),
                    git_revision=a["git_revision"])
