@@ -26,4 +26,5 @@ rule all:
         rules.fit.output,
         rules.figures.input,
         rules.check_constants.output if "checks" in config else [],
+        rules.paper_points_comparison.output if config.get("paper_points_reference") else [],
     default_target: True

@@ -13,8 +13,8 @@ points:
     chi_f: [0.0, 1.0]
     spec:
       case: A
-      orifice_radius: 0.005
-      silo_radius: 0.012
+      orifice_radius: 0.0065      # R / r_c = 4.3: the pure-coarse run flows without clogging
+      silo_radius: 0.014
       fill_height: 0.025
       discharge: {transient_rate_bin: 0.01, max_time: 0.8}
   B:

@@ -154,7 +154,7 @@ def test_tiny_campaign_end_to_end(tmp_path):
                                 a["steady_end_s"], TINY["analysis"]["blocks"])
         assert p.W == pytest.approx(W, rel=1e-9)
         assert p.omega_phi_c == pytest.approx(p.W / (p.rho * math.pi * math.sqrt(9.81) * p.R ** 2.5), rel=1e-6)
-        assert p.n_particles > 0 and p.overlap_max_m > 0 and p.fill_wall_clock_s > 0
+        assert p.n_particles > 0 and p.overlap_max_m > 0 and p.fill_job_cpu_s > 0 and p.run_job_wall_s > 0
     comp = pd.read_csv(out / "comparison.csv", comment="#")
     w = comp[comp.quantity == "W_over_eq8"].set_index("name")
     assert set(w.index) == set(points.name)
@@ -177,5 +177,58 @@ def test_tiny_campaign_end_to_end(tmp_path):
     assert np.allclose(drawn, np.sort(points[points.group.isin(["A", "B"])].omega_phi_c))
     for name in ("fig2", "fig5", "fig6", "fig8"):
         args = {"fig2": ({},), "fig5": ({}, {}), "fig6": ({}, {}), "fig8": (None, {})}[name]
+        getattr(figures, name)(tmp_path / f"{name}.pdf", *args, paper_points=pp)
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+
+
+REF = ROOT / "reference/paper_points"
+
+
+def test_shipped_reduction_structure_and_provenance():
+    """reference/paper_points/: one row per run of config/paper_points.yaml (its copy there is
+    the config that made them), every run completed with >= 5000 steady crossings; W, Omega
+    phi_c and the profile fits finite with positive errors; the comparison holds every run and
+    both W(1) / W(0); the profile datasets and CSVs carry their provenance (git revision);
+    the README states the machine, the date and the cost."""
+    from siloflow.paper_points import comparison_frame, read_reference
+
+    shipped_config = yaml.safe_load((REF / "config.yaml").read_text())
+    names = [r["name"] for r in paper_points_table(shipped_config)]
+    points, datasets = read_reference(REF)
+    assert list(points.name) == names
+    assert set(points.status) == {"completed"} and (points.steady_crossings >= 5000).all()
+    for q in ("W", "omega_phi_c", "W_over_eq8", "vc_scaled", "velocity_exponent", "phi_exponent", "phi_B"):
+        assert np.isfinite(points[q]).all() and (points[q + "_err"] > 0).all(), q
+    mixed = points[(points.chi_f > 0) & (points.chi_f < 1)]
+    assert np.isfinite(mixed.fine_fraction_ratio).all()
+    comp = pd.read_csv(REF / "comparison.csv", comment="#")
+    pd.testing.assert_frame_equal(comp, comparison_frame(points), check_dtype=False)
+    assert set(comp[comp.quantity == "W_ratio_fine_over_coarse"].group) == {"A", "B"}
+    for g, ds in datasets.items():
+        assert ds.sizes["chi_f"] == 5 and ds.sizes["R"] == 1 and "analysis_git_revision" in ds.attrs
+    head = (REF / "points.csv").read_text().splitlines()[:8]
+    assert any(line.startswith("# git_revision: ") and len(line) > 20 for line in head)
+    readme = (REF / "README.md").read_text()
+    for word in ("2-core", "2026-12-", "CPU seconds", "git revision"):
+        assert word in readme, word
+
+
+def test_figures_overlay_the_shipped_points(tmp_path):
+    """Figs. 2, 5-8 build from the shipped reduction alone; Fig. 7's stars are the ten points'
+    Omega phi_c and Fig. 2's their W."""
+    from siloflow import figures
+    from siloflow.paper_points import read_reference
+
+    pp = read_reference(REF)
+    ten = pp[0][pp[0].group.isin(["A", "B"])]
+    fig = figures.fig7(tmp_path / "fig7.pdf", None, {}, paper_points=pp)
+    ys = [ln.get_ydata() for ax in fig.axes if ax.get_xlabel().startswith("$R'") for ln in ax.lines
+          if ln.get_marker() == "*"]
+    assert np.allclose(np.sort(np.concatenate(ys)), np.sort(ten.omega_phi_c))
+    fig = figures.fig2(tmp_path / "fig2.pdf", {"A": None, "B": None}, paper_points=pp)
+    ys = [ln.get_ydata() for ax in fig.axes if ax.get_ylabel().startswith("$W$") for ln in ax.lines
+          if ln.get_marker() == "*"]
+    assert np.allclose(np.sort(np.concatenate(ys)), np.sort(ten.W))
+    for name, args in (("fig5", ({}, {})), ("fig6", ({}, {})), ("fig8", (None, {}))):
         getattr(figures, name)(tmp_path / f"{name}.pdf", *args, paper_points=pp)
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000

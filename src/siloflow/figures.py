@@ -953,7 +953,8 @@ def fig7(per_run, constants, paper_points=None):
                 lambda t: _col(t, "omega_phi_c_err")):
         lines.append(_pp_handle())
     if drawn_chis:
-        xmax = float(max(df.R_prime.max(), np.nanmax(paper_points[0].R_prime) if paper_points is not None else 0))
+        pp_R = [] if paper_points is None else paper_points[0][paper_points[0].group.isin(["A", "B"])].R_prime
+        xmax = float(max(df.R_prime.max(), np.nanmax(pp_R) if len(pp_R) else 0.0))
         xx = np.linspace(0, 1.1 * xmax, 200)
         pi_, al = _const(constants, "phi_inf"), _const(constants, "alpha")
         if pi_ is not None and al is not None and al[0] > 0:
@@ -1007,7 +1008,8 @@ def fig8(per_run, constants, paper_points=None):
     if _pp_runs(ax, paper_points, x, y, yerr):
         _pp_runs(ins, paper_points, x, y)
         extra.append(_pp_handle())
-        pp_x, pp_y = x(paper_points[0]), y(paper_points[0])
+        ten = paper_points[0][paper_points[0].group.isin(["A", "B"])]
+        pp_x, pp_y = x(ten), y(ten)
     if chis:
         xs, ys = np.concatenate([x(df), pp_x]), np.concatenate([y(df), pp_y])
         lo, hi = float(np.nanmin(xs)), float(np.nanmax(xs))

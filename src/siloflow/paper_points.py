@@ -44,7 +44,9 @@ def steady_overlaps(path) -> dict:
 
 def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) -> pd.DataFrame:
     """One row per run.  runs: dicts of name, group, point, chi_f, seed, path
-    (silodem.campaign.paper_points_table plus the run file)."""
+    (silodem.campaign.paper_points_table plus the run file) and optionally fill_benchmark,
+    run_benchmark: Snakemake benchmark files of the fill and the run, whose wall and CPU
+    seconds are reported (the run file's own fill time is 0 when the fill came from a file)."""
     rows = []
     for r in runs:
         q = run_quantities(r["path"], dr_fraction, blocks)
@@ -58,7 +60,7 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
                    n_particles=int(a["n_particles"]), status=a["status"],
                    steady_start_s=float(a["steady_start_s"]), steady_end_s=float(a["steady_end_s"]),
                    steady_crossings=int(a["steady_crossings"]), dt_s=float(a["dt_s"]),
-                   fill_wall_clock_s=float(a["fill_wall_clock_s"]), run_wall_clock_s=float(a["wall_clock_s"]),
+                   run_wall_clock_s=float(a["wall_clock_s"]),
                    transient_wall_clock_s=float(a.get("wall_clock_transient_s", math.nan)),
                    particle_steps_per_s=float(a["particle_steps_per_s"]),
                    fill_bulk_volume_fraction=float(a.get("fill_bulk_volume_fraction", math.nan)),
@@ -66,6 +68,11 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
         for k in (*QUANTITIES, *EXTRA):
             row[k], row[k + "_err"] = q[k]
         row.update(steady_overlaps(r["path"]))
+        for what in ("fill", "run"):
+            if r.get(f"{what}_benchmark"):
+                bench = pd.read_csv(r[f"{what}_benchmark"], sep="\t")
+                row[f"{what}_job_wall_s"] = float(bench["s"].iloc[0])
+                row[f"{what}_job_cpu_s"] = float(bench["cpu_time"].iloc[0])
         rows.append(row)
     return pd.DataFrame(rows)
 

@@ -76,3 +76,22 @@ for _name in FIGURES[2:]:
 rule figures:
     input:
         expand("results/figures/{name}.pdf", name=FIGURES),
+
+
+# The point-by-point comparison of the paper's ten simulations with the paper, from the
+# paper-points folder (the shipped reference/paper_points/ by default).
+rule paper_points_comparison:
+    input:
+        pp_points=f"{PP_REFERENCE}/points.csv" if PP_REFERENCE else [],
+    output:
+        report("results/constants/paper_points.csv", caption="../report/paper_points_comparison.rst",
+               category="Constants"),
+    params:
+        analysis_version=ANALYSIS_VERSION,
+    log:
+        "results/logs/paper_points_comparison.log",
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    script:
+        "../scripts/paper_points_comparison.py"
