@@ -14,7 +14,7 @@ import xarray as xr
 import yaml
 
 from silodem.campaign import paper_points_table
-from silodem.silo import first_steady_bin
+from silodem.silo import steady_window_start
 from silodem.spec import SpecError, load_spec
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -30,26 +30,40 @@ def _binned(rate, tau, rng, mass=1e-5):
     return n * mass, n * mass**2, t
 
 
-def test_first_steady_bin_waits_for_the_end_of_the_rise():
-    """A rate rising linearly over 0.1 s to 10,000/s, then constant: in 200 realisations the
-    rule never fires while the rate still rises by more than 25 % per bin, and fires within
-    three bins of the end of the rise in 95 % of them; a constant rate fires at the first
-    comparison; zero flow (a clog) never does."""
-    tau, rng = 0.01, np.random.default_rng(0)
-    t = (np.arange(40) + 0.5) * tau
-    rate = 1e4 * np.clip(t / 0.1, 0, 1)
-    late = 0
-    for _ in range(200):
+@pytest.mark.parametrize("shape", ["ramp", "exponential"])
+@pytest.mark.parametrize("steady_rate", [3e3, 3e4])
+def test_steady_window_opens_once_the_rate_stopped_rising(shape, steady_rate):
+    """Poisson crossings at a rate rising to its steady value (linearly over 0.1 s, or as
+    1 - exp(-t / 30 ms)), bins of 20 ms, 300 realisations: the window never opens while the
+    rate is below 85 % of its steady value (the rule's resolution: the earlier interval holds
+    >= 400 crossings), opens after the ramp's end for a ramp, and in 95 % of the realisations
+    within three bins of the earliest time the counting allows;
+    a steady rate opens it within three bins of the first bin count with 400 crossings in the
+    earlier quarter;
+    zero flow (a clog) never does."""
+    tau, rng = 0.02, np.random.default_rng(0)
+    t = (np.arange(80) + 0.5) * tau
+    rate = steady_rate * (np.clip(t / 0.1, 0, 1) if shape == "ramp" else 1 - np.exp(-t / 0.03))
+    starts = []
+    for _ in range(300):
         m, m2, _ = _binned(rate, tau, rng)
-        j = first_steady_bin(m, m2)
+        j = steady_window_start(m, m2)
         assert j is not None
-        assert rate[j] / max(rate[j - 1], 1.0) <= 1.25
-        late += j > 9 + 3
-    assert late <= 10
-    m, m2, _ = _binned(np.full(10, 1e4), tau, rng)
-    assert first_steady_bin(m, m2) == 1
-    assert first_steady_bin(np.zeros(10), np.zeros(10)) is None
-    assert first_steady_bin(m, m2, start=4) == 4
+        starts.append(j * tau)
+    starts = np.array(starts)
+    level = np.interp(starts, t, rate) / steady_rate
+    assert level.min() >= 0.85
+    if shape == "ramp":
+        assert starts.min() >= 0.1
+    # the earliest the counting allows: the quarter [k/4, k/2) holds 400 crossings when
+    # k tau = 1600 / rate, i.e. the window opens at 800 / rate; 0.15 s: the end of either rise
+    earliest = max(800 / steady_rate, 0.15)
+    assert np.percentile(starts, 95) <= earliest + 0.06 and starts.max() <= earliest + 0.2
+    m, m2, _ = _binned(np.full(80, steady_rate), tau, rng)
+    k = next(k for k in range(4, 81) if m[k // 4:k // 2].sum() ** 2 / m2[k // 4:k // 2].sum() >= 400)
+    assert k // 2 <= steady_window_start(m, m2) <= k // 2 + 3
+    assert steady_window_start(np.zeros(80), np.zeros(80)) is None
+    assert steady_window_start(m, m2, start=40) >= 20
 
 
 def test_rate_rule_spec_errors():
@@ -125,8 +139,8 @@ def test_dry_run_plans_the_ten_points(tmp_path):
 
 def test_tiny_campaign_end_to_end(tmp_path):
     """`snakemake paper_points` with config/paper_points_ci.yaml on a fresh copy: every run
-    opens its steady window by the crossing-rate rule (a multiple of the bin, after the
-    orifice opened); points.csv holds one row per run with W equal to the run file's own
+    opens its steady window by the crossing-rate rule (a multiple of the bin, two bins at
+    least after the orifice opened); points.csv holds one row per run with W equal to the run file's own
     flow rate and Omega phi_c = W / (rho pi sqrt(g) R^2.5); comparison.csv sets the paper's
     values beside them; one profile dataset per group; CSVs carry provenance; the figures
     with the overlay build from the results folder."""
@@ -147,7 +161,7 @@ def test_tiny_campaign_end_to_end(tmp_path):
             a = run.attrs
             tau = yaml.safe_load(a["spec_yaml"])["discharge"]["transient_rate_bin"]
             assert a["steady_start_rule"].startswith("crossing rate stopped rising")
-            assert a["steady_start_s"] > 0 and (a["steady_start_s"] / tau) == pytest.approx(
+            assert a["steady_start_s"] >= 2 * tau and (a["steady_start_s"] / tau) == pytest.approx(
                 round(a["steady_start_s"] / tau), abs=1e-9)
             sel = (run.direction.values < 0) & (run.crossing_time.values >= a["steady_start_s"])
             W, _, _ = flow_rate(run.crossing_time.values[sel], run.mass.values[sel], a["steady_start_s"],

@@ -31,10 +31,11 @@ Protocol (stated rules, all in the spec):
   ``discharge.transient_mass_fraction`` x the silo's contents, or, if
   ``discharge.transient_time`` is set, at that time after the opening (better for tall silos,
   whose contents take long to cross while the flow is steady after a few R/sqrt(g R)), or, if
-  ``discharge.transient_rate_bin`` = tau is set, once the crossing rate has stopped rising: at
-  the end of the first bin of width tau whose downward crossed mass exceeds the previous bin's
-  by at most two Poisson standard errors (choose tau so that a bin holds >= 100 crossings at
-  the steady rate; smaller bins can end the start-up on a fluctuation).  The run stops after
+  ``discharge.transient_rate_bin`` = tau is set, once the crossing rate has stopped rising:
+  after k bins of width tau, the mean rate of the later half is compared with that of the
+  quarter before; when it exceeds it by at most two Poisson standard errors the window opens
+  at the half, k tau / 2 (``steady_window_start``; the run's own crossings after that time
+  count towards steady_crossings).  The run stops after
   ``discharge.steady_crossings`` downward crossings in the steady window, or at
   ``discharge.max_time`` of discharge.
 * Clog: no crossing for ``discharge.clog_time`` records a clog (time, arch height); the run
@@ -115,14 +116,27 @@ class Fill:
                                                spec["silo_radius"])[0]
 
 
-def first_steady_bin(mass, mass_sq, start: int = 1):
-    """Index of the first bin j >= max(start, 1) whose crossed mass mass[j] [kg] is positive and
-    exceeds mass[j-1] by at most two standard errors, 2 sqrt(mass_sq[j-1] + mass_sq[j])
-    (Poisson counting; mass_sq: the sums of the squared grain masses): the flow rate has
-    stopped rising.  None if no bin qualifies."""
-    for j in range(max(1, start), len(mass)):
-        if mass[j] > 0 and mass[j] - mass[j - 1] <= 2.0 * math.sqrt(mass_sq[j - 1] + mass_sq[j]):
-            return j
+def steady_window_start(mass, mass_sq, start: int = 4, min_crossings: int = 400):
+    """First bin of the steady window by the crossing-rate rule, or None.
+
+    mass, mass_sq: per bin of equal width, the crossed mass [kg] and the sum of the squared
+    grain masses [kg^2] (complete bins only).  For each k >= max(start, 4) bins: the mean rate
+    over the later half, bins [k // 2, k), is compared with the rate over the quarter before,
+    bins [k // 4, k // 2); once the later one exceeds the earlier by at most two standard
+    errors (Poisson counting: variance sum(m^2) / duration^2), the flow was steady since bin
+    k // 4 and the window opens, conservatively, at bin k // 2.  The earlier interval must
+    hold ``min_crossings`` grains (effective number (sum m)^2 / sum m^2; 400: its rate known
+    to 5 %), so that the test resolves a rate still rising by about 12 %.  Both intervals grow
+    with k, so the test sharpens as the start-up ends, whatever the rate."""
+    for k in range(max(4, start), len(mass) + 1):
+        q, h = k // 4, k // 2
+        m_early, s_early = float(np.sum(mass[q:h])), float(np.sum(mass_sq[q:h]))
+        if s_early <= 0 or m_early**2 / s_early < min_crossings:
+            continue
+        early, late = m_early / (h - q), float(np.sum(mass[h:k])) / (k - h)
+        err = math.sqrt(s_early / (h - q) ** 2 + float(np.sum(mass_sq[h:k])) / (k - h) ** 2)
+        if late - early <= 2.0 * err:
+            return h
     return None
 
 
@@ -244,7 +258,7 @@ class Discharge:
         self.crossed_mass = 0.0
         self.steady_start = None          # discharge time [s] when the steady window opened
         self.rate_bins = np.zeros((0, 2))  # per bin of transient_rate_bin: downward mass [kg], sum m^2
-        self.rate_bins_checked = 1        # first bin not yet compared with its predecessor
+        self.rate_bins_checked = 4        # first bin count k not yet tested (steady_window_start)
         self.wall_at_steady_start = 0.0   # wall time [s] spent before it (for the ETA)
         self.steady_crossings = 0
         self.last_crossing = 0.0
@@ -342,8 +356,8 @@ class Discharge:
         self.steady_crossings = crossings
 
     def _rate_transient_end(self, ev: dict, down: np.ndarray):
-        """End [s] of the start-up by the crossing-rate rule (discharge.transient_rate_bin =
-        tau, ``first_steady_bin``) from the downward crossings logged so far, binned in
+        """Start [s] of the steady window by the crossing-rate rule (discharge.transient_rate_bin
+        = tau, ``steady_window_start``) from the downward crossings logged so far, binned in
         [k tau, (k+1) tau); None while the rate still rises."""
         tau = self.v["discharge"]["transient_rate_bin"]
         touched = int(math.floor(self.t / tau)) + 1
@@ -354,9 +368,9 @@ class Discharge:
         np.add.at(self.rate_bins[:, 0], k, m)
         np.add.at(self.rate_bins[:, 1], k, m * m)
         complete = touched - 1                       # bins 0 .. complete-1 are over
-        j = first_steady_bin(self.rate_bins[:complete, 0], self.rate_bins[:complete, 1], self.rate_bins_checked)
-        self.rate_bins_checked = max(self.rate_bins_checked, complete)
-        return None if j is None else (j + 1) * tau
+        j = steady_window_start(self.rate_bins[:complete, 0], self.rate_bins[:complete, 1], self.rate_bins_checked)
+        self.rate_bins_checked = max(self.rate_bins_checked, complete + 1)
+        return None if j is None else j * tau
 
     def _reinsert(self) -> None:
         a = self.sim.internal_arrays()
