@@ -74,6 +74,31 @@ def test_rate_rule_spec_errors():
         load_spec(base, ["discharge.transient_rate_bin=-0.01"])
 
 
+def test_fill_inserts_looser_where_random_addition_jams(monkeypatch):
+    """Where random sequential addition cannot place every grain at fill.insert_packing_fraction
+    (case A, chi_f = 0.75 at the paper's scale: 98.4 % placed), the fill inserts at 5 % lower
+    fractions until it can, and records the one used; a spec whose grains place at once keeps
+    its own value."""
+    from silodem import silo
+
+    spec = load_spec({"case": "A", "chi_f": 0.5, "silo_radius": 0.008, "fill_height": 0.012,
+                      "orifice_radius": 0.004})
+    real, tops = silo.random_fill, []
+
+    def jams_twice(radii, rs, z_top, rng, **kw):
+        tops.append(z_top)
+        if len(tops) <= 2:
+            raise RuntimeError("could place only ... (simulated jam)")
+        return real(radii, rs, z_top, rng, **kw)
+
+    monkeypatch.setattr(silo, "random_fill", jams_twice)
+    fill = silo.make_fill(spec)
+    assert fill.insert_packing_fraction == pytest.approx(0.3 * 0.95**2)
+    assert tops[1] / tops[0] == pytest.approx(1 / 0.95, rel=0.01) and tops[2] > tops[1]
+    monkeypatch.setattr(silo, "random_fill", real)
+    assert silo.make_fill(spec).insert_packing_fraction == 0.3
+
+
 def test_config_holds_the_paper_s_ten_simulations():
     """config/paper_points.yaml: case A at R = 15 mm and case B at R = 75 mm, the paper's five
     chi_f each; the silo from N_f = 1.2e5 fine grains at four silo diameters (R_S =

@@ -111,7 +111,7 @@ def loose_fill(spec):
     pos = random_fill(radii, v["silo_radius"], z_top, rng)
     sim = System(pos, radii, v["density"], contact=ContactParams(**v["contact"]),
                  walls=[Cylinder(v["silo_radius"]), OrificePlate(orifice_radius=0.0)])
-    return Fill(spec, sim, species, 0.0, 0.0)
+    return Fill(spec, sim, species, 0.0, 0.0, spec["fill"]["insert_packing_fraction"])
 
 
 # grains reinserted at once: a band one coarse radius thick over the 12 mm silo holds about

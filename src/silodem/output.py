@@ -80,6 +80,7 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
         "crossed_mass_kg": run.crossed_mass,
         "fill_protocol": v["fill"]["protocol"],
         "fill_bulk_volume_fraction": run.fill_bulk_volume_fraction,
+        "fill_insert_packing_fraction": run.fill_insert_packing_fraction,
         "crossings_outside_orifice": run.crossings_outside_orifice,
         "reinserted": run.reinserted, "reinserted_mass_kg": run.reinserted_mass,
         "drained": run.drained, "drained_mass_kg": run.drained_mass,

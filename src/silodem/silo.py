@@ -3,7 +3,8 @@
 Protocol (stated rules, all in the spec):
 * Fill: fine and coarse grains, pre-mixed in random order, are placed at random without overlap
   in the silo closed by a lid (a plate without a hole) at a loose volume fraction
-  (``fill.insert_packing_fraction``), then settle under gravity until the mean kinetic energy per
+  (``fill.insert_packing_fraction``; where random sequential addition jams before placing
+  every grain, at a 5 % lower one, repeatedly, recorded with the fill), then settle under gravity until the mean kinetic energy per
   grain is below ``fill.ke_threshold`` x m g r (mean grain) and the free-fall time from the top
   of the insertion volume has passed.  While filling, speeds are capped at
   v_cap = ``fill.max_impact_overlap`` x r_f / sqrt(m_heavy / k_n), so that no impact of the
@@ -100,10 +101,16 @@ def slab_bounds(height: float, slab) -> tuple[float, float]:
 
 
 class Fill:
-    """A settled fill (the System with the lid closed), the species of every grain, and the
-    packing's volume fraction in the bulk probe slab (``bulk_volume_fraction``)."""
+    """A settled fill (the System with the lid closed), the species of every grain, the
+    packing's volume fraction in the bulk probe slab (``bulk_volume_fraction``) and the
+    volume fraction the grains were inserted at (``insert_packing_fraction``)."""
 
-    def __init__(self, spec: RunSpec, system: System, species: np.ndarray, settle_time: float, wall_s: float):
+    #: None in fills saved before it was recorded (the spec's value was used)
+    insert_packing_fraction = None
+
+    def __init__(self, spec: RunSpec, system: System, species: np.ndarray, settle_time: float, wall_s: float,
+                 insert_packing_fraction: float):
+        self.insert_packing_fraction = insert_packing_fraction
         self.fill_digest = spec.fill_digest()
         self.system = system
         self.species = species
@@ -161,8 +168,18 @@ def make_fill(spec: RunSpec, progress=None) -> Fill:
         radii = radii * np.random.default_rng([v["seed"], 3]).uniform(1 - p, 1 + p, radii.size)
     rs, rc = v["silo_radius"], v["r_coarse"] * (1 + v["polydispersity"])     # largest radius
     volume = float(np.sum(4.0 / 3.0 * np.pi * radii**3))
-    z_top = volume / (v["fill"]["insert_packing_fraction"] * np.pi * (rs - rc) ** 2) + 2 * rc
-    positions = random_fill(radii, rs, z_top, rng)
+    phi_insert = v["fill"]["insert_packing_fraction"]
+    while True:
+        z_top = volume / (phi_insert * np.pi * (rs - rc) ** 2) + 2 * rc
+        try:
+            positions = random_fill(radii, rs, z_top, rng)
+            break
+        except RuntimeError:
+            # random sequential addition jams near 0.3 for some mixtures (case A, chi_f = 0.75,
+            # 99,000 grains: 98.4 % placed): a 5 % looser insertion, down to half the spec's
+            if phi_insert * 0.95 < 0.5 * v["fill"]["insert_packing_fraction"]:
+                raise
+            phi_insert *= 0.95
     start = time.perf_counter()
     pair, wall = contact_laws(v)
     dense = v["fill"]["protocol"] == "dense"
@@ -179,7 +196,7 @@ def make_fill(spec: RunSpec, progress=None) -> Fill:
     if dense:
         sim.set_contact(pair, wall)
         _settle(sim, v, steps, v_cap, ke_limit, sim.time + math.sqrt(4 * rc / v["gravity"]), progress)
-    return Fill(spec, sim, species, sim.time, time.perf_counter() - start)
+    return Fill(spec, sim, species, sim.time, time.perf_counter() - start, phi_insert)
 
 
 def _settle(sim: System, v: dict, steps: int, v_cap: float, ke_limit: float, t_min: float, progress) -> None:
@@ -230,6 +247,8 @@ class Discharge:
     #: crossings of z = 0 at r >= R, through the plate (a class default, so that checkpoints
     #: written before this counter existed resume)
     crossings_outside_orifice = 0
+    #: NaN in checkpoints written before the fill's insertion packing fraction was recorded
+    fill_insert_packing_fraction = math.nan
 
     def __init__(self, spec: RunSpec, fill: Fill):
         if fill.fill_digest != spec.fill_digest():
@@ -243,6 +262,8 @@ class Discharge:
         self.fill_height = fill.height
         self.fill_settle_time = fill.settle_time
         self.fill_bulk_volume_fraction = fill.bulk_volume_fraction
+        self.fill_insert_packing_fraction = (fill.insert_packing_fraction if fill.insert_packing_fraction is not None
+                                             else v["fill"]["insert_packing_fraction"])
         self.radii = self.sim.radii
         a = self.sim.internal_arrays()
         self.fill_volume_fraction = float(np.sum(4.0 / 3.0 * np.pi * a["radius"] ** 3)

@@ -64,6 +64,8 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
                    transient_wall_clock_s=float(a.get("wall_clock_transient_s", math.nan)),
                    particle_steps_per_s=float(a["particle_steps_per_s"]),
                    fill_bulk_volume_fraction=float(a.get("fill_bulk_volume_fraction", math.nan)),
+                   fill_insert_packing_fraction=float(a.get("fill_insert_packing_fraction",
+                                                            spec["fill"]["insert_packing_fraction"])),
                    git_revision=a["git_revision"])
         for k in (*QUANTITIES, *EXTRA):
             row[k], row[k + "_err"] = q[k]
