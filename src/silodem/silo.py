@@ -318,12 +318,14 @@ class Discharge:
         steps = min(v["chunk_steps"], max(1, math.ceil((self.next_probe - self.t) / self.sim.dt - 1e-9)))
         self.sim.step(steps)
         self.steps_run += steps
+        # before the reinsertion: moving grains rebuilds the neighbour list, whose overlaps
+        # stay zero until the next step
+        check_state(self.sim, v["checks"]["max_overlap_fraction"])
         self._log_crossings()
         self._reinsert()
         if self.t >= self.next_probe:
             self._probe()
             self.next_probe += v["probes"]["interval"]
-        check_state(self.sim, v["checks"]["max_overlap_fraction"])
         if self.t - self.last_crossing > d["clog_time"]:
             self._clog()
         if self.steady_start is not None and self.steady_crossings >= d["steady_crossings"]:

@@ -30,12 +30,15 @@ PAPER = {"vc_scaled": 1.0, "vc_scaled_B_chi0": 1.07, "velocity_exponent": 0.5, "
 
 def steady_overlaps(path) -> dict:
     """Mean and largest overlap [m] over the probes of the steady window (pairs and walls),
-    and the largest over the fine radius."""
+    and the largest over the fine radius.  Probes taken right after a reinsertion read no
+    contact (n_contacts = 0: moving grains rebuilds the neighbour list, whose overlaps stay
+    zero until the next step) and are left out."""
     with xr.open_dataset(path) as run:
         a = run.attrs
         t = run.probe_time.values
         steady = (t >= a["steady_start_s"]) & (t <= a["steady_end_s"]) if np.isfinite(a["steady_start_s"]) \
             else np.zeros(t.size, bool)
+        steady &= run.n_contacts.values > 0
         mean = float(np.mean(run.overlap_mean.values[steady])) if steady.any() else math.nan
         big = float(np.max(run.overlap_max.values[steady])) if steady.any() else math.nan
     r_f = float(yaml.safe_load(a["spec_yaml"])["r_fine"])
