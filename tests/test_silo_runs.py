@@ -60,10 +60,10 @@ def test_mass_balance_and_no_crossing_through_the_plate(which, request):
     ds = request.getfixturevalue(which)
     a = ds.attrs
     signed = np.where(ds.direction.values < 0, ds.mass.values, -ds.mass.values).sum()
+    assert a["crossings_outside_orifice"] == 0       # first: a hole in the plate also breaks the balance
     assert a["reinserted"] > 0
     assert signed == pytest.approx(a["reinserted_mass_kg"] + a["in_flight_mass_kg"], rel=1e-12)
     assert a["crossed_mass_kg"] == pytest.approx(signed, rel=1e-12)
-    assert a["crossings_outside_orifice"] == 0
     spec = load_spec(MONO if which == "mono" else BINARY)
     assert a["status"] == "completed" and a["steady_crossings"] >= spec["discharge"]["steady_crossings"]
 
