@@ -60,3 +60,8 @@ checks:
 resources:
   simulate_runtime_min: 30
   simulate_mem_mb: 2000
+# The paper's ten simulations at its scale (config/paper_points.yaml), overlaid on Figs. 2,
+# 5-8 and compared point by point in results/constants/paper_points.csv: the shipped
+# reduction (rebuild it with `snakemake --cores 2 paper_points` and point this key at
+# results/paper_points to use your own), or null for none.
+paper_points_reference: reference/paper_points

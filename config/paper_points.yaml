@@ -44,8 +44,10 @@ points:                         # the paper's ten: one orifice per case, its fiv
       fill_height: 0.3
       # bins of 0.12 s hold >= 100 crossings of the pure coarse grains (830 per second)
       discharge: {transient_rate_bin: 0.12, max_time: 12.0}
-      # a chunk ends at each probe: 2 ms would be 28 steps of 72 us (Python-bound); 20 ms
-      # still gives >= 80 bulk samples in every steady window
+      # bulk probes every 20 ms (>= 80 samples in every steady window).  Measured at
+      # chi_f = 0.16: the default 2 ms (chunks of 28 steps) gives the same W (68.5 +- 0.6
+      # against 68.9 +- 0.8 kg/s from the same start) at no higher CPU cost per simulated
+      # second (15 against 19 s): not a speed lever, the engine's own cost dominates here
       probes: {interval: 0.02}
       checks: {max_overlap_fraction: 0.8}  # the fines' overlaps under coarse grains (above)
 extra:                          # beside the ten, at one chi_f of case B: its fill height and softness

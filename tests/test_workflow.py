@@ -126,7 +126,7 @@ def test_checker_script_exits_non_zero_naming_the_constant(tmp_path):
 
 def test_ci_campaign_end_to_end(tmp_path):
     """The CI campaign on a fresh copy: every rule runs, every figure and constant is
-    produced, the constants check passes; then '-R fit' refits without resimulating and a
+    produced (the paper points' comparison included), the constants check passes; then '-R fit' refits without resimulating and a
     deleted figure is rebuilt alone."""
     work = tmp_path / "wf"
     shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
@@ -138,6 +138,9 @@ def test_ci_campaign_end_to_end(tmp_path):
         assert (work / "results/figures" / f"{name}.png").stat().st_size > 1000
     check = (work / "results/constants/check.txt").read_text()
     assert "FAIL" not in check and check.count("PASS") >= 8
+    # the paper's ten simulations (reference/paper_points/), compared point by point
+    comparison = (work / "results/constants/paper_points.csv").read_text()
+    assert "W_over_eq8" in comparison and "W_ratio_fine_over_coarse" in comparison
     runs = sorted((work / "results/runs").rglob("*.nc"))
     stamps = [p.stat().st_mtime_ns for p in runs]
     res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "-R", "fit"], cwd=work,
