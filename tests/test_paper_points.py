@@ -189,6 +189,7 @@ def test_tiny_campaign_end_to_end(tmp_path):
             assert a["steady_start_s"] >= 2 * tau and (a["steady_start_s"] / tau) == pytest.approx(
                 round(a["steady_start_s"] / tau), abs=1e-9)
             sel = (run.direction.values < 0) & (run.crossing_time.values >= a["steady_start_s"])
+            assert a["steady_crossings"] == sel.sum() >= TINY["run"]["discharge"]["steady_crossings"]
             W, _, _ = flow_rate(run.crossing_time.values[sel], run.mass.values[sel], a["steady_start_s"],
                                 a["steady_end_s"], TINY["analysis"]["blocks"])
         assert p.W == pytest.approx(W, rel=1e-9)

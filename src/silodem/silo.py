@@ -359,7 +359,9 @@ class Discharge:
             if d["transient_rate_bin"] is not None:
                 start = self._rate_transient_end(ev, down)
                 if start is not None:
-                    self._open_steady_window(start, int(np.sum(down & (ev["t"] >= start))))
+                    # the window opens in the past: count every logged crossing since then
+                    self._open_steady_window(start, sum(int(np.sum((c["direction"] < 0) & (c["t"] >= start)))
+                                                        for c in self.crossings))
             else:
                 if d["transient_time"] is not None:
                     hit = np.flatnonzero(ev["t"] >= d["transient_time"])

@@ -62,7 +62,7 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
                    r_e=q["meta"]["r_e"], R_prime=q["meta"]["R_prime"], rho=q["meta"]["rho"],
                    n_particles=int(a["n_particles"]), status=a["status"],
                    steady_start_s=float(a["steady_start_s"]), steady_end_s=float(a["steady_end_s"]),
-                   steady_crossings=int(a["steady_crossings"]), dt_s=float(a["dt_s"]),
+                   dt_s=float(a["dt_s"]),
                    run_wall_clock_s=float(a["wall_clock_s"]),
                    transient_wall_clock_s=float(a.get("wall_clock_transient_s", math.nan)),
                    particle_steps_per_s=float(a["particle_steps_per_s"]),
@@ -73,6 +73,13 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
         for k in (*QUANTITIES, *EXTRA):
             row[k], row[k + "_err"] = q[k]
         row.update(steady_overlaps(r["path"]))
+        # counted from the crossing log: the crossing-rate rule opens the window in the past,
+        # and runs made before its count was fixed left out the crossings logged between the
+        # window's start and the chunk that opened it
+        with xr.open_dataset(r["path"]) as ds:
+            t = ds.crossing_time.values
+            row["steady_crossings"] = int(np.sum((ds.direction.values < 0) & (t >= row["steady_start_s"])
+                                                 & (t <= row["steady_end_s"])))
         for what in ("fill", "run"):
             if r.get(f"{what}_benchmark"):
                 bench = pd.read_csv(r[f"{what}_benchmark"], sep="\t")
