@@ -195,6 +195,7 @@ def test_tiny_campaign_end_to_end(tmp_path):
         assert p.W == pytest.approx(W, rel=1e-9)
         assert p.omega_phi_c == pytest.approx(p.W / (p.rho * math.pi * math.sqrt(9.81) * p.R ** 2.5), rel=1e-6)
         assert p.n_particles > 0 and p.overlap_max_m > 0 and p.fill_job_cpu_s > 0 and p.run_job_wall_s > 0
+        assert 0 < p.fill_overlap_mean < p.fill_overlap_p99 <= p.fill_overlap_max < 0.5
     comp = pd.read_csv(out / "comparison.csv", comment="#")
     w = comp[comp.quantity == "W_over_eq8"].set_index("name")
     assert set(w.index) == set(points.name)
@@ -239,6 +240,7 @@ def test_shipped_reduction_structure_and_provenance():
     assert set(points.status) == {"completed"} and (points.steady_crossings >= 5000).all()
     for q in ("W", "omega_phi_c", "W_over_eq8", "vc_scaled", "velocity_exponent", "phi_exponent", "phi_B"):
         assert np.isfinite(points[q]).all() and (points[q + "_err"] > 0).all(), q
+    assert (points.fill_overlap_max > 0).all() and (points[points.case == "A"].fill_overlap_max < 0.1).all()
     mixed = points[(points.chi_f > 0) & (points.chi_f < 1)]
     assert np.isfinite(mixed.fine_fraction_ratio).all()
     comp = pd.read_csv(REF / "comparison.csv", comment="#")

@@ -45,9 +45,27 @@ def steady_overlaps(path) -> dict:
     return {"overlap_mean_m": mean, "overlap_max_m": big, "overlap_max_over_r_fine": big / r_f}
 
 
+def fill_overlaps(path) -> dict:
+    """Overlaps of a settled fill file (silodem fill): mean, 99th percentile and largest pair
+    overlap over the smaller radius of the pair (contacts only), largest wall overlap over the
+    grain's radius."""
+    from silodem.checkpoint import load_state
+
+    a = load_state(path, "fill").system.internal_arrays()
+    r, d = a["radius"], a["pair_overlap"]
+    touching = d > 0
+    rel = d[touching] / np.minimum(r[a["pair_i"][touching]], r[a["pair_j"][touching]])
+    w = a["wall_overlap"] / r[None, :]
+    return {"fill_overlap_mean": float(rel.mean()) if rel.size else 0.0,
+            "fill_overlap_p99": float(np.percentile(rel, 99)) if rel.size else 0.0,
+            "fill_overlap_max": float(rel.max()) if rel.size else 0.0,
+            "fill_wall_overlap_max": float(w.max()) if w.size else 0.0}
+
+
 def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) -> pd.DataFrame:
     """One row per run.  runs: dicts of name, group, point, chi_f, seed, path
-    (silodem.campaign.paper_points_table plus the run file) and optionally fill_benchmark,
+    (silodem.campaign.paper_points_table plus the run file) and optionally fill (the settled
+    fill file, for its overlaps: ``fill_overlaps``), fill_benchmark,
     run_benchmark: Snakemake benchmark files of the fill and the run, whose wall and CPU
     seconds are reported (the run file's own fill time is 0 when the fill came from a file)."""
     rows = []
@@ -80,6 +98,8 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
             t = ds.crossing_time.values
             row["steady_crossings"] = int(np.sum((ds.direction.values < 0) & (t >= row["steady_start_s"])
                                                  & (t <= row["steady_end_s"])))
+        if r.get("fill"):
+            row.update(fill_overlaps(r["fill"]))
         for what in ("fill", "run"):
             if r.get(f"{what}_benchmark"):
                 bench = pd.read_csv(r[f"{what}_benchmark"], sep="\t")
@@ -135,4 +155,4 @@ def read_reference(folder, groups=("A", "B")) -> tuple[pd.DataFrame, dict]:
     return pd.read_csv(folder / "points.csv", comment="#"), datasets
 
 
-__all__ = ["PAPER", "steady_overlaps", "point_frame", "comparison_frame", "read_reference"]
+__all__ = ["PAPER", "steady_overlaps", "fill_overlaps", "point_frame", "comparison_frame", "read_reference"]

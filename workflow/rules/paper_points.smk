@@ -62,6 +62,7 @@ PP_GROUPS = list(dict.fromkeys(r["group"] for r in PP_RUNS.values()))
 rule paper_points_table:
     input:
         runs=[f"{PP_DIR}/runs/{name}.nc" for name in PP_RUNS],
+        fills=[f"{PP_DIR}/fills/{name}.fill" for name in PP_RUNS],
         fill_benchmarks=[f"{PP_DIR}/benchmarks/fill/{name}.tsv" for name in PP_RUNS],
         run_benchmarks=[f"{PP_DIR}/benchmarks/run/{name}.tsv" for name in PP_RUNS],
     output:

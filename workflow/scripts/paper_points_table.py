@@ -9,9 +9,9 @@ from siloflow.io import write_netcdf
 with logged(snakemake.log[0]) as log:
     cfg = snakemake.params.config
     a = cfg["analysis"]
-    runs = [dict(r, path=p, fill_benchmark=fb, run_benchmark=rb) for r, p, fb, rb in
-            zip(snakemake.params.runs, snakemake.input.runs, snakemake.input.fill_benchmarks,
-                snakemake.input.run_benchmarks)]
+    runs = [dict(r, path=p, fill=f, fill_benchmark=fb, run_benchmark=rb) for r, p, f, fb, rb in
+            zip(snakemake.params.runs, snakemake.input.runs, snakemake.input.fills,
+                snakemake.input.fill_benchmarks, snakemake.input.run_benchmarks)]
     points = paper_points.point_frame(runs, a["annulus_width_over_r_fine"], a["blocks"])
     print(points.to_string(), file=log)
     write_csv_atomic(points, snakemake.output.points, cfg)
