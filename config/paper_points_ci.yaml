@@ -4,8 +4,8 @@
 results_dir: results/paper_points_ci
 seeds: [1]
 threads_per_simulation: 1
-run:
-  discharge: {steady_crossings: 300, clog_time: 0.3}
+run:                            # tiny silos: 100 crossings in the rate test's earlier interval
+  discharge: {steady_crossings: 300, clog_time: 0.3, transient_rate_min_crossings: 100}
   checkpoint: {interval_wall_s: 60}
 points:
   A:
@@ -16,7 +16,7 @@ points:
       orifice_radius: 0.0065      # R / r_c = 4.3: the pure-coarse run flows without clogging
       silo_radius: 0.014
       fill_height: 0.025
-      discharge: {transient_rate_bin: 0.01, max_time: 0.8}
+      discharge: {transient_rate_bin: 0.01, max_time: 2.0}
   B:
     label: case B, tiny
     chi_f: [1.0]
@@ -25,7 +25,7 @@ points:
       orifice_radius: 0.025
       silo_radius: 0.055
       fill_height: 0.06
-      discharge: {transient_rate_bin: 0.02, max_time: 1.5}
+      discharge: {transient_rate_bin: 0.02, max_time: 3.0}
       probes: {interval: 0.01}
       checks: {max_overlap_fraction: 0.8}
 extra:

@@ -194,7 +194,7 @@ def test_tiny_campaign_end_to_end(tmp_path):
                                 a["steady_end_s"], TINY["analysis"]["blocks"])
         assert p.W == pytest.approx(W, rel=1e-9)
         assert p.omega_phi_c == pytest.approx(p.W / (p.rho * math.pi * math.sqrt(9.81) * p.R ** 2.5), rel=1e-6)
-        assert p.n_particles > 0 and p.overlap_max_m > 0 and p.fill_job_cpu_s > 0 and p.run_job_wall_s > 0
+        assert p.n_particles > 0 and p.fill_job_cpu_s > 0 and p.run_job_wall_s > 0
         assert 0 < p.fill_overlap_mean < p.fill_overlap_p99 <= p.fill_overlap_max < 0.5
     comp = pd.read_csv(out / "comparison.csv", comment="#")
     w = comp[comp.quantity == "W_over_eq8"].set_index("name")

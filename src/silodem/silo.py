@@ -34,9 +34,10 @@ Protocol (stated rules, all in the spec):
   whose contents take long to cross while the flow is steady after a few R/sqrt(g R)), or, if
   ``discharge.transient_rate_bin`` = tau is set, once the crossing rate has stopped rising:
   after k bins of width tau, the mean rate of the later half is compared with that of the
-  quarter before; when it exceeds it by at most two Poisson standard errors the window opens
-  at the half, k tau / 2 (``steady_window_start``; the run's own crossings after that time
-  count towards steady_crossings).  The run stops after
+  quarter before, which must hold ``discharge.transient_rate_min_crossings`` crossings; when
+  it exceeds it by at most two Poisson standard errors the window opens at the half,
+  k tau / 2 (``steady_window_start``; every crossing after that time counts towards
+  steady_crossings).  The run stops after
   ``discharge.steady_crossings`` downward crossings in the steady window, or at
   ``discharge.max_time`` of discharge.
 * Clog: no crossing for ``discharge.clog_time`` records a clog (time, arch height); the run
@@ -393,7 +394,8 @@ class Discharge:
         np.add.at(self.rate_bins[:, 0], k, m)
         np.add.at(self.rate_bins[:, 1], k, m * m)
         complete = touched - 1                       # bins 0 .. complete-1 are over
-        j = steady_window_start(self.rate_bins[:complete, 0], self.rate_bins[:complete, 1], self.rate_bins_checked)
+        j = steady_window_start(self.rate_bins[:complete, 0], self.rate_bins[:complete, 1], self.rate_bins_checked,
+                                self.v["discharge"]["transient_rate_min_crossings"])
         self.rate_bins_checked = max(self.rate_bins_checked, complete + 1)
         return None if j is None else j * tau
 

@@ -67,6 +67,8 @@ DEFAULTS = {
         "transient_time": None,           # [s] if set: the start-up lasts this long instead
         "transient_rate_bin": None,       # [s] if set: the start-up ends when the crossing rate
                                           # stops rising, judged in bins this long (silodem.silo)
+        "transient_rate_min_crossings": 400,  # crossings the earlier interval of that test must
+                                          # hold (400: its rate known to 5 %)
         "steady_crossings": 2000,         # stop after this many crossings in the steady window
         "max_time": 10.0,                 # [s] simulated discharge time limit (stop rule too)
         "clog_time": 0.25,                # [s] without a crossing = clog
@@ -306,6 +308,7 @@ def _validate(v: dict) -> RunSpec:
     _number(v, "discharge.transient_mass_fraction", low=0, low_open=False)
     if v["discharge"]["transient_time"] is not None:
         _number(v, "discharge.transient_time", low=0, low_open=False)
+    _number(v, "discharge.transient_rate_min_crossings", low=1, low_open=False, integer=True)
     if v["discharge"]["transient_rate_bin"] is not None:
         _number(v, "discharge.transient_rate_bin", low=0)
         if v["discharge"]["transient_time"] is not None:
