@@ -120,7 +120,7 @@ def test_config_holds_the_paper_s_ten_simulations():
     assert a1["fill_height"] == pytest.approx(4 * 2 * a1["silo_radius"], rel=0.001)
     stiff = load_spec(next(r["spec"] for r in rows if r["group"] == "B_stiff"))
     soft = load_spec(next(r["spec"] for r in rows if r["group"] == "B" and r["chi_f"] == 0.16))
-    m_c = {k: s["density"] * 4 / 3 * math.pi * s["r_coarse"] ** 3 for k, s in (("B", stiff),)}["B"]
+    m_c = stiff["density"] * 4 / 3 * math.pi * stiff["r_coarse"] ** 3
     a0 = load_spec(next(r["spec"] for r in rows if r["name"] == "A_chi0_s1"))
     m_a = a0["density"] * 4 / 3 * math.pi * a0["r_coarse"] ** 3
     # k_n d / (m g) of the stiff case-B coarse grains equals case A's

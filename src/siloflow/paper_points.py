@@ -73,6 +73,7 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
         q = run_quantities(r["path"], dr_fraction, blocks)
         with xr.open_dataset(r["path"]) as ds:
             a = dict(ds.attrs)
+            t, down = ds.crossing_time.values, ds.direction.values < 0
         spec = yaml.safe_load(a["spec_yaml"])
         row = dict(name=r["name"], group=r["group"], point=r["point"], case=spec["case"], chi_f=float(r["chi_f"]),
                    seed=int(r["seed"]), R=float(spec["orifice_radius"]), silo_radius=float(spec["silo_radius"]),
@@ -94,10 +95,7 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
         # counted from the crossing log: the crossing-rate rule opens the window in the past,
         # and runs made before its count was fixed left out the crossings logged between the
         # window's start and the chunk that opened it
-        with xr.open_dataset(r["path"]) as ds:
-            t = ds.crossing_time.values
-            row["steady_crossings"] = int(np.sum((ds.direction.values < 0) & (t >= row["steady_start_s"])
-                                                 & (t <= row["steady_end_s"])))
+        row["steady_crossings"] = int(np.sum(down & (t >= row["steady_start_s"]) & (t <= row["steady_end_s"])))
         if r.get("fill"):
             row.update(fill_overlaps(r["fill"]))
         for what in ("fill", "run"):
