@@ -107,8 +107,8 @@ def case_dataset(case: str) -> xr.Dataset:
     data["fine_fraction_err"] = (dims + ("annulus_f",), ff_err)
     data["r_center_f"] = (dims + ("annulus_f",), r_f_c)
     ds = xr.Dataset(data, coords={"chi_f": chis, "R": Rs, "seed": list(SEEDS), "species": list(SPECIES)})
-    ds.attrs.update(case=case, annulus_width_over_r_fine=1.0,
-                    runs=json.dumps([{"spec_yaml": f"r_fine: {p['r_f']}\nr_coarse: {p['r_c']}\n"}]))
+    ds.attrs.update(case=case, annulus_width_over_r_fine=1.0, r_fine_m=p["r_f"], r_coarse_m=p["r_c"],
+                    density_kg_m3=p["rho"], runs=json.dumps([{"case": case}]))
     return ds
 
 

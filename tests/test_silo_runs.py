@@ -265,3 +265,22 @@ def test_flow_rate_equals_the_bulk_slab_flux(which, request, tmp_path):
     if which == "binary":
         np.testing.assert_allclose(s.J.sel(species="fine") + s.J.sel(species="coarse"), s.J.sel(species="all"),
                                    rtol=1e-12)
+
+
+def test_run_file_describes_itself_and_old_files_are_refused(binary, tmp_path):
+    """A run file carries its case, chi_f, R, seed, radii and density as plain attributes, equal
+    to its spec's; siloflow refuses a file of an older results version (no self-description),
+    naming the file and the version, instead of guessing from the spec text."""
+    from siloflow.datasets import summarize_run
+    a = binary.attrs
+    spec = load_spec(BINARY)
+    assert (a["case"], a["chi_f"], a["orifice_radius_m"], a["seed"]) == ("A", 0.5, 7.5e-3, 4)
+    assert (a["r_fine_m"], a["r_coarse_m"], a["density_kg_m3"]) == (spec["r_fine"], spec["r_coarse"], spec["density"])
+    assert a["r_e_m"] == spec.derived["r_e_m"] and a["n_fine"] == spec.derived["n_fine"]
+    old = binary.copy()
+    old.attrs = {k: v for k, v in a.items() if k not in ("case", "chi_f", "r_fine_m")} | {"results_version": 6}
+    path = tmp_path / "old.nc"
+    old.to_netcdf(path)
+    with pytest.raises(ValueError, match=r"old.nc \(silodem results version 6\) lacks the attributes case, chi_f, "
+                                         r"r_fine_m: .* rerun the simulation"):
+        summarize_run(path)

@@ -172,14 +172,14 @@ def _fine_fraction_dataset(excess_at, r_f=1e-3, r_c=1.5e-3, R=0.0085, nf=0.5, n=
     f = np.full(centres.size, nf)
     f[list(excess_at)] += 0.15
     shape = (1, 1, 1, centres.size)
-    spec = f"r_fine: {r_f}\nr_coarse: {r_c}\n"
     return xr.Dataset(
         {"fine_fraction": (("chi_f", "R", "seed", "annulus_f"), f.reshape(shape)),
          "n_crossings_f": (("chi_f", "R", "seed", "annulus_f"), np.full(shape, float(n))),
          "r_center_f": (("chi_f", "R", "seed", "annulus_f"), centres.reshape(shape)),
          "fine_number_fraction": (("chi_f", "R", "seed"), np.full((1, 1, 1), nf))},
         coords={"chi_f": [0.5], "R": [R], "seed": [1], "annulus_f": np.arange(centres.size)},
-        attrs={"runs": json.dumps([{"spec_yaml": spec}]), "annulus_width_over_r_fine": 1.0})
+        attrs={"runs": json.dumps([{"case": "A"}]), "annulus_width_over_r_fine": 1.0, "r_fine_m": r_f,
+               "r_coarse_m": r_c})
 
 
 def test_fine_fraction_claim_ignores_the_rim_band_only():

@@ -19,9 +19,10 @@ from .walls import Cylinder, OrificePlate, Plane
 
 __version__ = "0.1.0"
 
-#: Bumped by every change that alters simulation results; the workflow reruns simulations
+#: Bumped by every change that alters simulation results or the run file's content (7: run
+#: files carry case, chi_f, R, seed, radii, density as plain attributes); the workflow reruns simulations
 #: whose recorded results version differs (Snakemake does not track imported code).
-RESULTS_VERSION = 6
+RESULTS_VERSION = 7
 
 __all__ = ["System", "ContactParams", "PAPER_CONTACT", "Plane", "Cylinder", "OrificePlate",
            "contact_time", "set_threads", "MAX_DT_FRACTION", "EVENT_FIELDS", "RESULTS_VERSION",

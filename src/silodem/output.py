@@ -35,6 +35,14 @@ PROBE_VARS = {
 
 RUN_TITLE = "silodem silo discharge run"
 
+#: The run's own description as plain attributes ({attribute: spec key}, then {attribute:
+#: derived key}; units in the names), so that an analysis never parses the spec text.
+RUN_ATTRS = {"case": "case", "chi_f": "chi_f", "orifice_radius_m": "orifice_radius", "seed": "seed",
+             "r_fine_m": "r_fine", "r_coarse_m": "r_coarse", "density_kg_m3": "density",
+             "silo_radius_m": "silo_radius", "gravity_m_s2": "gravity"}
+DERIVED_ATTRS = {"r_e_m": "r_e_m", "n_fine": "n_fine", "n_coarse": "n_coarse",
+                 "fine_number_fraction": "fine_number_fraction"}
+
 #: Attributes that depend on the machine and the moment, not on the physics.
 TIMING_ATTRS = ("wall_clock_s", "particle_steps_per_s", "fill_wall_clock_s", "created", "git_revision")
 
@@ -63,7 +71,8 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
         "spec_yaml": spec.to_yaml(),
         "derived": json.dumps(d, sort_keys=True),
         "warnings": json.dumps(list(spec.warnings)),
-        "seed": v["seed"],
+        **{name: v[key] for name, key in RUN_ATTRS.items()},
+        **{name: d[key] for name, key in DERIVED_ATTRS.items()},
         "status": run.status,
         "clogged": int(run.status == "clogged"),
         "n_clogs": len(run.clogs),

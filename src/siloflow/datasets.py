@@ -12,8 +12,7 @@ import json
 
 import numpy as np
 import xarray as xr
-import yaml
-
+from silodem.output import DERIVED_ATTRS, RUN_ATTRS
 from silodem.summary import flow_rate
 
 from .estimators import bulk_probe, fine_fraction_profile, radial_profiles, steady_selection
@@ -32,10 +31,27 @@ SCALARS = {
 }
 
 
+#: First silodem results version whose run files describe themselves (silodem.output.RUN_ATTRS).
+MIN_RESULTS_VERSION = 7
+#: Material attributes every run of a case dataset shares, copied to the dataset's attributes.
+CASE_ATTRS = ("r_fine_m", "r_coarse_m", "density_kg_m3")
+
+
 def grain_radii(ds: xr.Dataset) -> tuple[float, float]:
-    """(r_fine, r_coarse) [m] of a case dataset (from its first run's spec)."""
-    spec = yaml.safe_load(json.loads(ds.attrs["runs"])[0]["spec_yaml"])
-    return float(spec["r_fine"]), float(spec["r_coarse"])
+    """(r_fine, r_coarse) [m] of a case dataset."""
+    return float(ds.attrs["r_fine_m"]), float(ds.attrs["r_coarse_m"])
+
+
+def run_attrs(attrs: dict, path) -> dict:
+    """The self-description of a run file (silodem.output.RUN_ATTRS, DERIVED_ATTRS) from its
+    attributes; raises ValueError naming the file if it predates them (results version < 7)."""
+    version = int(attrs.get("results_version", 0))
+    missing = [k for k in (*RUN_ATTRS, *DERIVED_ATTRS) if k not in attrs]
+    if version < MIN_RESULTS_VERSION or missing:
+        raise ValueError(f"run file {path} (silodem results version {version}) lacks the attributes "
+                         f"{', '.join(missing) or '-'}: siloflow reads run files of results version >= "
+                         f"{MIN_RESULTS_VERSION}; rerun the simulation (snakemake reruns it by itself)")
+    return {k: attrs[k].item() if isinstance(attrs[k], np.generic) else attrs[k] for k in (*RUN_ATTRS, *DERIVED_ATTRS)}
 
 
 def inside_coarse_free_edge(ds: xr.Dataset, r_center, chi_f, R):
@@ -72,9 +88,9 @@ def summarize_run(path, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Datase
     with xr.open_dataset(path) as run:
         run = run.load()
     a = run.attrs
-    spec = yaml.safe_load(a["spec_yaml"])
-    derived = json.loads(a["derived"])
-    R, rho, r_f = spec["orifice_radius"], spec["density"], spec["r_fine"]
+    me = run_attrs(a, path)
+    R, rho, r_f = float(me["orifice_radius_m"]), float(me["density_kg_m3"]), float(me["r_fine_m"])
+    chi_f, seed = float(me["chi_f"]), int(me["seed"])
     t0, t1 = a["steady_start_s"], a["steady_end_s"]
     t, direction = run.crossing_time.values, run.direction.values
     steady = np.isfinite(t0) and t1 > t0 and a["steady_crossings"] >= 4 * blocks
@@ -88,12 +104,12 @@ def summarize_run(path, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Datase
     for name, (units, long_name) in SCALARS.items():
         data[name] = ((), values[name][0], _attrs(units, long_name))
         data[name + "_err"] = ((), values[name][1], _attrs(units, "standard error of " + name))
-    data["r_e"] = ((), derived["r_e_m"], _attrs("m", "effective radius chi_f r_f + (1 - chi_f) r_c (Eq. 4)"))
-    data["R_prime"] = ((), R / derived["r_e_m"], _attrs("1", "reduced orifice radius R / r_e"))
+    data["r_e"] = ((), float(me["r_e_m"]), _attrs("m", "effective radius chi_f r_f + (1 - chi_f) r_c (Eq. 4)"))
+    data["R_prime"] = ((), R / float(me["r_e_m"]), _attrs("1", "reduced orifice radius R / r_e"))
     data["rho"] = ((), rho, _attrs("kg m-3", "grain density"))
-    data["silo_radius"] = ((), spec["silo_radius"], _attrs("m", "silo radius R_S"))
+    data["silo_radius"] = ((), float(me["silo_radius_m"]), _attrs("m", "silo radius R_S"))
     for key in ("n_particles", "n_fine", "n_coarse"):
-        data[key] = ((), derived[key], _attrs("1", key.replace("_", " ")))
+        data[key] = ((), int(a[key]), _attrs("1", key.replace("_", " ")))
     data["steady_crossings"] = ((), a["steady_crossings"], _attrs("1", "downward crossings in the steady window"))
     data["clogged"] = ((), a["clogged"], _attrs("1", "1 if the run ended clogged"))
 
@@ -128,17 +144,17 @@ def summarize_run(path, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Datase
     data["fine_fraction"] = (("annulus_f",), ff, _attrs("1", "fine crossings / all crossings per annulus of width r_f"))
     data["fine_fraction_err"] = (("annulus_f",), ff_err, _attrs("1", "binomial standard error of fine_fraction"))
     data["r_center_f"] = (("annulus_f",), ff_centres, _attrs("m", "annulus centre for fine_fraction"))
-    data["fine_number_fraction"] = ((), derived["fine_number_fraction"], _attrs("1", "fine number fraction of the bulk"))
+    data["fine_number_fraction"] = ((), float(me["fine_number_fraction"]), _attrs("1", "fine number fraction of the bulk"))
     ds = xr.Dataset(data, coords={"species": list(SPECIES), "annulus": np.arange(n_ann),
                                   "annulus_f": np.arange(ff_centres.size)})
     ds.coords["annulus"].attrs.update(_attrs("1", "annulus index from the axis (width dr_fraction x r_f)"))
     ds.coords["annulus_f"].attrs.update(_attrs("1", "annulus index from the axis (width r_f)"))
-    ds = ds.expand_dims(chi_f=[spec["chi_f"]], R=[R], seed=[spec["seed"]])
+    ds = ds.expand_dims(chi_f=[chi_f], R=[R], seed=[seed])
     ds.coords["chi_f"].attrs.update(_attrs("1", "fine mass fraction"))
     ds.coords["R"].attrs.update(_attrs("m", "orifice radius"))
     ds.coords["seed"].attrs.update(_attrs("1", "random seed of the run"))
-    ds.attrs["run"] = json.dumps({"path": str(path), "chi_f": spec["chi_f"], "R": R, "seed": spec["seed"],
-                                  "status": a["status"], "silodem_version": a["silodem_version"],
+    ds.attrs["run"] = json.dumps({"path": str(path), **{k: me[k] for k in ("case", *CASE_ATTRS)},
+                                  "chi_f": chi_f, "R": R, "seed": seed, "status": a["status"], "silodem_version": a["silodem_version"],
                                   "results_version": int(a["results_version"]), "git_revision": a["git_revision"],
                                   "spec_yaml": a["spec_yaml"]})
     return ds
@@ -151,8 +167,13 @@ def case_dataset(paths, case: str, dr_fraction: float = 1.0, blocks: int = 10) -
     if not parts:
         raise ValueError(f"case {case}: no run files given")
     runs = [json.loads(p.attrs.pop("run")) for p in parts]
+    material = {k: {r[k] for r in runs} for k in CASE_ATTRS}
+    mixed = {k: sorted(v) for k, v in material.items() if len(v) > 1}
+    if mixed:
+        raise ValueError(f"case {case}: runs of different materials in one dataset: {mixed}")
     ds = xr.merge(parts, join="outer", compat="no_conflicts", combine_attrs="drop")
     ds.attrs.update(title=f"silodem silo discharge, case {case}", case=case, runs=json.dumps(runs),
+                    **{k: v.pop() for k, v in material.items()},
                     blocks=blocks, annulus_width_over_r_fine=dr_fraction,
                     Conventions="CF-1.10")
     return ds
