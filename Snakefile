@@ -8,6 +8,10 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
+if "dt_fraction" in config.get("engine", {}):
+    raise WorkflowError("config key 'engine.dt_fraction' was renamed 'engine.impact_dt_fraction': it sets only the "
+                        "time step of the contact-property impacts (results/engine/contact_properties.csv); the "
+                        "simulations' time step is the run spec's 'dt_fraction' (under 'run:')")
 validate(config, "workflow/schemas/config.schema.yaml")
 
 

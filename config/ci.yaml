@@ -20,8 +20,8 @@ analysis:
   blocks: 10
 engine:
   impact_speed: 0.5
-  dt_fraction: 0.02
-checks:
+  impact_dt_fraction: 0.02  # time step / contact time of the contact-property impacts only
+checks:                       # claims: inherited from config/config.yaml
   # Bands sized on the CI campaign over three seeds (1, 2, 3; 2026-12-12): the mean of the
   # three +- 4 x the larger of their standard deviation and the typical stated error, stretched
   # to include the paper's value (the CI silos, 1.2-2.8 R wide with fills of 1-2 silo radii,
@@ -38,14 +38,6 @@ checks:
     beverloo_k: [0.67, 1.65]          # textbook 1.5
     eq8_rms_deviation: [0.0, 0.155]   # the collapse of Fig. 8
     bulk_check_rms: [0.0, 0.20]       # W = rho phi_B pi R_S^2 v_S
-  claims:
-    w_increases_with_chi_f: true      # Fig. 2: more fines, more flow
-    max_velocity_spread: 0.30         # scaled centre velocity across chi_f (paper: < 1 %, 7 %);
-                                      # CI seeds: A 0.025-0.043, B 0.027-0.18
-    fine_fraction_max_pull: 4.0       # fine fraction per annulus = bulk (no segregation), inside
-    fine_fraction_cases: [A]          # r = R - r_c; the paper's claim (Fig. 6a) is for case A: in
-                                      # case B the rim band where coarse centres cannot cross is
-                                      # up to 44 % of the orifice, and the interior is depleted
 resources:
   simulate_runtime_min: 30
   simulate_mem_mb: 2000

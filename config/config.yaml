@@ -31,24 +31,12 @@ analysis:
   blocks: 10
 engine:
   impact_speed: 0.5
-  dt_fraction: 0.02
+  impact_dt_fraction: 0.02  # time step / contact time of the contact-property impacts only
 checks:
-  # Bands sized on the CI campaign over three seeds (1, 2, 3; 2026-12-12): the mean of the
-  # three +- 4 x the larger of their standard deviation and the typical stated error, stretched
-  # to include the paper's value (the CI silos, 1.2-2.8 R wide with fills of 1-2 silo radii,
-  # give Omega phi_c about 35 % below the paper's Eq. 7: phi_inf 0.41 +- 0.04 over seeds).
-  # Seed spread: a 0.541 +- 0.001, gamma 0.881 +- 0.004, phi_inf 0.413 +- 0.039, alpha
-  # 5.7 +- 1.1, C 0.458 +- 0.023, k 1.16 +- 0.12, Eq. 8 rms 0.089 +- 0.016, bulk check rms
-  # 0.058 +- 0.034.  The default campaign's values (README) fall inside with smaller errors.
-  bands:
-    velocity_exponent: [0.44, 0.64]   # paper 0.5; profiles of 6-18 annuli
-    gamma: [0.79, 0.97]               # V_c = sqrt(2 g gamma R)
-    phi_inf: [0.25, 0.64]             # paper 0.638
-    alpha: [1.3, 10.2]                # paper 8.524
-    beverloo_C: [0.36, 0.55]          # Beverloo C with d = d_e (0.58 is the textbook value)
-    beverloo_k: [0.67, 1.65]          # textbook 1.5
-    eq8_rms_deviation: [0.0, 0.155]   # the collapse of Fig. 8
-    bulk_check_rms: [0.0, 0.20]       # W = rho phi_B pi R_S^2 v_S
+  # The paper's qualitative claims, checked by check_constants for every campaign: the
+  # Snakefile always reads this file first, so --configfile config/ci.yaml (or any other
+  # campaign's file) inherits them.  Regression bands of one campaign's constants belong in
+  # that campaign's file (config/ci.yaml: the CI campaign's).
   claims:
     w_increases_with_chi_f: true      # Fig. 2: more fines, more flow
     max_velocity_spread: 0.30         # scaled centre velocity across chi_f (paper: < 1 %, 7 %);

@@ -34,9 +34,9 @@ analysis:
   blocks: 10
 engine:
   impact_speed: 0.5
-  dt_fraction: 0.02
-# No `checks:` here: tolerance bands are sized from a campaign's own statistical spread
-# (config/ci.yaml), and this one has not been run yet.
+  impact_dt_fraction: 0.02  # time step / contact time of the contact-property impacts only
+# No bands here (the claims of config/config.yaml apply): tolerance bands are sized from a
+# campaign's own statistical spread (config/ci.yaml), and this one has not been run yet.
 resources:
   simulate_runtime_min: 600   # 10 h: the longest job is about 2.4 core-hours (one thread)
   simulate_mem_mb: 4000

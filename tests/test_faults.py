@@ -13,7 +13,7 @@ import pytest
 import yaml
 
 from silodem import preflight, runner
-from silodem.checkpoint import write_atomic
+from silodem.provenance import write_atomic
 from silodem.spec import load_spec
 
 TINY = {"case": "A", "chi_f": 0.5, "n_particles": 600, "orifice_radius": 5.0e-3, "silo_radius": 12.0e-3,

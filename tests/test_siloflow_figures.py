@@ -27,9 +27,8 @@ import figure_data  # noqa: E402
 @pytest.fixture(scope="module")
 def data():
     datasets = figure_data.datasets()
-    constants, per_run, profile_fits = fit_all(datasets)
-    return dict(datasets=datasets, constants=constants, per_run=per_run, profile_fits=profile_fits,
-                snapshot=figure_data.fill_snapshot())
+    constants, per_run, _ = fit_all(datasets)
+    return dict(datasets=datasets, constants=constants, per_run=per_run, snapshot=figure_data.fill_snapshot())
 
 
 def _call(name, d, path):
@@ -42,7 +41,7 @@ def _call(name, d, path):
     if name == "fig3":
         return figures.fig3(path, d["datasets"], d["constants"])
     if name in ("fig5", "fig6"):
-        return getattr(figures, name)(path, d["datasets"], d["profile_fits"])
+        return getattr(figures, name)(path, d["datasets"], d["constants"])
     return getattr(figures, name)(path, d["per_run"], d["constants"])
 
 
@@ -126,7 +125,7 @@ def test_empty_selections(data, tmp_path):
     for v in ("W", "v_S", "phi_B", "V", "phi", "fine_fraction"):
         nan_b[v][:] = np.nan
     both = {"A": data["datasets"]["A"], "B": nan_b}
-    _check(figures.fig6(tmp_path / "f6.pdf", both, data["profile_fits"]), tmp_path / "f6.pdf", 3)
+    _check(figures.fig6(tmp_path / "f6.pdf", both, data["constants"]), tmp_path / "f6.pdf", 3)
     only_b = data["per_run"][data["per_run"].case == "B"]
     _check(figures.fig7(tmp_path / "f7.pdf", only_b, data["constants"]), tmp_path / "f7.pdf", 3)
     _check(figures.fig8(tmp_path / "f8.pdf", data["per_run"].iloc[0:0], data["constants"]), tmp_path / "f8.pdf", 1)
@@ -169,9 +168,12 @@ def panel(fig, title_start):
     return ax
 
 
-def seed_mean(da):
-    """Mean over seeds of the finite runs (the figures' average), NaN where none."""
-    return da.mean("seed", skipna=True)
+def seed_mean(ds, name, **sel):
+    """Mean over seeds of ds[name] weighted by 1 / error^2 over the runs with a finite value
+    and error > 0 (the rule of every average), NaN where none."""
+    v, e = ds[name].sel(**sel), ds[name + "_err"].sel(**sel)
+    w = (1.0 / e**2).where(np.isfinite(v) & np.isfinite(e) & (e > 0))
+    return (v * w).sum("seed") / w.sum("seed").where(w.sum("seed") > 0)
 
 
 def test_fig1_draws_the_orifices_and_grains_to_scale(data, drawn):
@@ -199,8 +201,8 @@ def test_fig2_plots_the_seed_means_of_W_and_v_S(data, drawn):
     fig, _ = drawn("fig2")
     for case, ds in data["datasets"].items():
         R = np.broadcast_to(1e3 * ds.R.values, (ds.sizes["chi_f"], ds.sizes["R"]))
-        same_points(panel(fig, f"(a) case {case}"), R, seed_mean(ds.W).transpose("chi_f", "R").values)
-        same_points(panel(fig, f"(b) case {case}"), R, 1e3 * seed_mean(ds.v_S).transpose("chi_f", "R").values)
+        same_points(panel(fig, f"(a) case {case}"), R, seed_mean(ds, "W").transpose("chi_f", "R").values)
+        same_points(panel(fig, f"(b) case {case}"), R, 1e3 * seed_mean(ds, "v_S").transpose("chi_f", "R").values)
 
 
 def test_fig3_line_slope_is_rho_phi_B_pi_R_S_squared(data, drawn):
@@ -209,8 +211,8 @@ def test_fig3_line_slope_is_rho_phi_B_pi_R_S_squared(data, drawn):
     fig, _ = drawn("fig3")
     for case, ds in data["datasets"].items():
         ax = panel(fig, f"(a) case {case}")
-        same_points(ax, 1e3 * seed_mean(ds.v_S).transpose("chi_f", "R").values,
-                    seed_mean(ds.W).transpose("chi_f", "R").values)
+        same_points(ax, 1e3 * seed_mean(ds, "v_S").transpose("chi_f", "R").values,
+                    seed_mean(ds, "W").transpose("chi_f", "R").values)
         p = figure_data.CASES[case]
         slopes = sorted(np.polyfit(*line.get_data(), 1)[0] for line in ax.lines if len(line.get_xdata()) == 20)
         want = sorted(p["rho"] * data["constants"][f"phi_B_slope_{case}_chi{chi:g}"]["value"] * math.pi
@@ -238,9 +240,9 @@ def test_fig5_scaled_velocity_profiles(data, drawn):
     for case, ds in data["datasets"].items():
         xs, ys = [], []
         for chi in ds.chi_f.values:
-            R = float(ds.R.where(np.isfinite(seed_mean(ds.W.sel(chi_f=chi))), drop=True).max())
+            R = float(ds.R.where(np.isfinite(seed_mean(ds, "W", chi_f=chi)), drop=True).max())
             r = ds.r_center.sel(chi_f=chi, R=R).mean("seed").values
-            v = seed_mean(ds.V.sel(chi_f=chi, R=R, species="all")).values
+            v = seed_mean(ds, "V", chi_f=chi, R=R, species="all").values
             ok = r < R
             xs.append(r[ok] / R)
             ys.append(v[ok] / math.sqrt(2 * G * R))
@@ -255,14 +257,14 @@ def test_fig6_fine_fraction_and_volume_fraction_profiles(data, drawn):
     fig, _ = drawn("fig6")
 
     def largest_R(ds, chi):
-        return float(ds.R.where(np.isfinite(seed_mean(ds.W.sel(chi_f=chi))), drop=True).max())
+        return float(ds.R.where(np.isfinite(seed_mean(ds, "W", chi_f=chi)), drop=True).max())
 
     ds = data["datasets"]["A"]
     xs, ys = [], []
     for chi in ds.chi_f.values:
         R = largest_R(ds, chi)
         r = ds.r_center_f.sel(chi_f=chi, R=R).mean("seed").values
-        f = seed_mean(ds.fine_fraction.sel(chi_f=chi, R=R)).values
+        f = seed_mean(ds, "fine_fraction", chi_f=chi, R=R).values
         xs.append(1e3 * r[r < R])
         ys.append(f[r < R])
     same_points(panel(fig, "(a) case A"), np.concatenate(xs), np.concatenate(ys))
@@ -271,10 +273,19 @@ def test_fig6_fine_fraction_and_volume_fraction_profiles(data, drawn):
         for chi in ds.chi_f.values:
             R = largest_R(ds, chi)
             r = ds.r_center.sel(chi_f=chi, R=R).mean("seed").values
-            p = seed_mean(ds.phi.sel(chi_f=chi, R=R, species="all")).values
+            p = seed_mean(ds, "phi", chi_f=chi, R=R, species="all").values
             xs.append(r[r < R] / R)
             ys.append(p[r < R])
-        same_points(panel(fig, f"(b) case {case}"), np.concatenate(xs), np.concatenate(ys))
+        ax = panel(fig, f"(b) case {case}")
+        same_points(ax, np.concatenate(xs), np.concatenate(ys))
+        # the dashed nu = 4 lines are the constants phi_c_nu4 (fitted in the fit stage, not here)
+        dashed = {ln.get_label().split(":")[0]: ln for ln in ax.lines if ln.get_linestyle() == "--"}
+        assert len(dashed) == 2, sorted(dashed)
+        for chi in (0.0, 1.0):
+            c = data["constants"][f"phi_c_nu4_{case}_chi{chi:g}"]
+            assert (c["quantity"], c["case"], c["chi_f"], c["R"]) == ("phi_c_nu4", case, chi, largest_R(ds, chi))
+            x, y = dashed[rf"$\chi_f$ = {chi:g}"].get_data()
+            np.testing.assert_allclose(y, models.volume_fraction_profile(x, 1.0, c["value"], 4.0), rtol=1e-12)
 
 
 def test_fig7_points_are_omega_phi_c_of_the_runs(data, drawn):

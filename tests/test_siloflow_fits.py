@@ -252,3 +252,59 @@ def test_fit_all_recovers_the_constants_of_a_synthetic_campaign():
     constants, _, _ = fit_all(bev)
     assert constants["beverloo_C"]["value"] == pytest.approx(0.58, rel=1e-6)
     assert constants["beverloo_k"]["value"] == pytest.approx(1.5, rel=1e-6)
+
+
+def test_constants_are_structured_rows_figures_select_from():
+    """Every constant carries quantity, case, chi_f, R, value, error, n_runs and the paper's
+    value; its name is constant_name(quantity, case, chi_f); select finds it by those fields
+    (chi_f within 1e-9) and returns None for a missing one; Fig. 6b's phi_c at nu = 4 is a
+    constant at the largest R, equal to the nu = 4 fit of the seed-mean profile (noise-free
+    synthetic profiles with nu = 4: the fit returns their phi_c)."""
+    import figure_data
+    from siloflow.constants import constant_name, select
+    constants, _, _ = fit_all_synthetic()
+    fields = {"quantity", "case", "chi_f", "R", "value", "error", "n_runs", "published", "units", "description"}
+    for name, c in constants.items():
+        assert set(c) == fields, name
+        assert name == constant_name(c["quantity"], c["case"], c["chi_f"])
+    assert constants["phi_inf"]["published"] == PUBLISHED["phi_inf"] and constants["phi_inf"]["case"] is None
+    c = select(constants, "phi_B_slope", "B", 0.16 + 1e-12)
+    assert c is constants["phi_B_slope_B_chi0.16"] and (c["case"], c["chi_f"]) == ("B", 0.16)
+    assert select(constants, "phi_B_slope", "B", 0.5) is None and select(constants, "phi_inf", "A") is None
+    for case, p in figure_data.CASES.items():
+        for chi in (0.0, 1.0):
+            c = select(constants, "phi_c_nu4", case, chi)
+            assert c["R"] == max(p["R"]) and c["n_runs"] == 2
+            truth = np.mean([_truth_phi_c(pd_row(case, chi, c["R"], seed, p)) for seed in (1, 2)])
+            assert c["value"] == pytest.approx(truth, rel=2e-2) and 0 < c["error"] < 0.05 * c["value"]
+
+
+def fit_all_synthetic():
+    import figure_data
+    from siloflow.constants import fit_all
+    return fit_all(figure_data.datasets())
+
+
+def pd_row(case, chi, R, seed, p):
+    import types
+    r_e = chi * p["r_f"] + (1 - chi) * p["r_c"]
+    return types.SimpleNamespace(seed=seed, R=R, r_e=r_e)
+
+
+def test_one_seed_averaging_rule():
+    """estimators.seed_mean: 1/error^2 weights over the finite values with errors > 0, error
+    the larger of the formal one and std/sqrt(n); plain mean and scatter without errors;
+    weighted_mean is its 1-D form."""
+    from siloflow.estimators import seed_mean, weighted_mean
+    v = np.array([[1.0, 2.0, np.nan, 5.0], [1.0, 1.1, 0.9, 1.0]])
+    e = np.array([[0.1, 0.2, 0.1, -1.0], [1.0, 1.0, 1.0, 1.0]])
+    m, err, n = seed_mean(v, e)
+    w = np.array([100.0, 25.0])
+    assert m[0] == pytest.approx((100 * 1 + 25 * 2) / 125) and n.tolist() == [2, 4]
+    dev = np.array([1.0, 2.0]) - m[0]
+    assert err[0] == pytest.approx(max(1 / math.sqrt(w.sum()), math.sqrt(np.sum(dev**2) / 1 / 2)))
+    assert m[1] == pytest.approx(1.0) and err[1] == pytest.approx(0.5)       # formal 1/sqrt(4) > scatter
+    m, err, n = seed_mean(v)
+    assert m[0] == pytest.approx(8 / 3) and err[0] == pytest.approx(np.std([1, 2, 5], ddof=1) / math.sqrt(3))
+    assert weighted_mean(v[0], e[0]) == (pytest.approx((100 + 50) / 125), pytest.approx(seed_mean(v, e)[1][0]), 2)
+    assert math.isnan(weighted_mean([np.nan], [1.0])[0]) and weighted_mean([np.nan], [1.0])[2] == 0

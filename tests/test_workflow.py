@@ -50,17 +50,29 @@ def test_unknown_config_key_is_named(tmp_path):
     assert "colour" in res.stdout + res.stderr
 
 
+def test_renamed_engine_key_is_named(tmp_path):
+    """engine.dt_fraction (it only ever set the contact-property impacts' time step) fails the
+    workflow naming its new name, engine.impact_dt_fraction."""
+    bad = tmp_path / "old.yaml"
+    bad.write_text((ROOT / "config/ci.yaml").read_text().replace("impact_dt_fraction:", "dt_fraction:"))
+    res = snakemake("-n", "--cores", "1", "--configfile", str(bad))
+    assert res.returncode != 0
+    assert "'engine.dt_fraction' was renamed 'engine.impact_dt_fraction'" in res.stdout + res.stderr
+
+
 def test_checker_fails_on_a_wrong_constant():
     """The constants checker names the constant, its value and its band when out of band,
     and checks the qualitative claims (W rising with chi_f)."""
     import pandas as pd
     from siloflow.checks import check_constants
-    constants = {"phi_inf": {"value": 0.9, "error": 0.01}, "alpha": {"value": 8.0, "error": 1.0}}
+    constants = {"phi_inf": {"value": 0.9, "error": 0.01, "published": 0.638}, "alpha": {"value": 8.0, "error": 1.0}}
     per_run = pd.DataFrame({"case": ["A"] * 2, "R": [0.01] * 2, "chi_f": [0.0, 1.0],
                             "W": [0.05, 0.03], "W_err": [0.001, 0.001]})
     lines = check_constants(constants, per_run, {}, {"phi_inf": [0.3, 0.75], "alpha": [3, 14], "nu": [1, 10]},
                             {"w_increases_with_chi_f": True})
-    assert "FAIL phi_inf = 0.9 +- 0.01, band [0.3, 0.75]" in lines
+    # the paper's value in its own last column, reported, not checked; '-' where it gives none
+    assert "FAIL phi_inf = 0.9 +- 0.01, band [0.3, 0.75] | paper: 0.638" in lines
+    assert "PASS alpha = 8 +- 1, band [3, 14] | paper: -" in lines
     assert any(ln.startswith("PASS alpha") for ln in lines)
     assert any(ln.startswith("FAIL nu") and "missing" in ln for ln in lines)
     assert any(ln.startswith("FAIL W increases with chi_f") for ln in lines)
@@ -96,13 +108,16 @@ def _run_checker(tmp_path, constants, bands):
     import sys
     import pandas as pd
     (tmp_path / "constants.json").write_text(json.dumps({"constants": constants}))
-    pd.DataFrame(columns=["case", "R", "chi_f", "W", "W_err"]).to_csv(tmp_path / "per_run.csv", index=False)
+    from silodem.provenance import write_csv_atomic
+    write_csv_atomic(pd.DataFrame(columns=["case", "R", "chi_f", "W", "W_err"]), tmp_path / "per_run.csv")
     driver = tmp_path / "driver.py"
     driver.write_text(
         "import runpy, types\n"
         "ns = types.SimpleNamespace\n"
+        "class Params(dict):\n"
+        "    __getattr__ = dict.__getitem__\n"
         f"snakemake = ns(input=ns(constants={str(tmp_path / 'constants.json')!r}, "
-        f"per_run={str(tmp_path / 'per_run.csv')!r}, datasets=[]), params=ns(bands={bands!r}, claims={{}}), "
+        f"per_run={str(tmp_path / 'per_run.csv')!r}, datasets=[]), params=Params(bands={bands!r}, claims={{}}), "
         f"log=[{str(tmp_path / 'check.log')!r}], output=ns(report={str(tmp_path / 'check.txt')!r}))\n"
         f"runpy.run_path({str(ROOT / 'workflow/scripts/check_constants.py')!r}, "
         "init_globals={'snakemake': snakemake})\n")

@@ -1,45 +1,18 @@
-"""Atomic files, and the fills and checkpoints stored in them (format: silodem.state).
+"""Fills and checkpoints (format: silodem.state), written atomically (silodem.provenance).
 
-A file is written to a temporary name in the same folder and renamed, so a run killed at any
-moment (or a write that fails, a full disk) leaves either the previous complete file or the
-new one.  Files get the permissions the umask allows (0666 & ~umask), like any created file.
 Fills and checkpoints hold data only (no pickles): loading one shared by somebody else runs
 no code.
 """
 from __future__ import annotations
 
-import os
 import pathlib
-import tempfile
 
 from . import state
+from .provenance import write_atomic
 
 
 class StateFileError(ValueError):
     """A fill or checkpoint file that cannot be used here (unreadable, other kind, other spec)."""
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def write_atomic(path, writer, suffix=".tmp") -> None:
-    """Call writer(temporary_path), then rename it to ``path``; no partial file survives."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
-    os.close(fd)
-    try:
-        writer(tmp)
-        with open(tmp, "rb") as f:
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def save_state(path, kind: str, digest: str, obj) -> None:

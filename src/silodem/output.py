@@ -6,7 +6,6 @@ import json
 import numpy as np
 import xarray as xr
 
-from .checkpoint import write_atomic
 from .provenance import provenance
 
 CROSSING_VARS = {
@@ -105,7 +104,3 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
             ds.attrs[key] = value
     return ds
 
-
-def write_netcdf_atomic(ds: xr.Dataset, path) -> None:
-    """Write ``ds`` to ``path`` via a temporary file and a rename."""
-    write_atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), suffix=".nc.tmp")

@@ -1,10 +1,19 @@
-"""Provenance of every output file (config, versions, git revision) and CSV tables carrying it."""
+"""Atomic writes and provenance: the one place every output file is written from.
+
+A file is written to a temporary name in its folder and renamed, so a job killed at any moment
+(or a write that fails, a full disk) leaves either the previous complete file or the new one;
+files get the permissions the umask allows (0666 & ~umask), like any created file.  Tables,
+JSON and netCDF files carry the provenance of what produced them (``provenance``: config,
+silodem and results versions, numba, numpy, python, git revision).
+"""
 from __future__ import annotations
 
 import json
+import os
 import pathlib
 import platform
 import subprocess
+import tempfile
 
 import numba
 import numpy as np
@@ -39,14 +48,49 @@ def provenance(config=None) -> dict:
             "config": json.dumps(config or {}, sort_keys=True, default=str)}
 
 
-def write_csv_atomic(table, path, config=None) -> None:
-    """Write a pandas table as CSV with '# key: value' provenance lines on top, atomically
-    (silodem.checkpoint.write_atomic): a killed job leaves no half file."""
-    from .checkpoint import write_atomic
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
+
+def write_atomic(path, writer, suffix=".tmp") -> None:
+    """Call writer(temporary_path), then rename it to ``path``; no partial file survives."""
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
+    os.close(fd)
+    try:
+        writer(tmp)
+        with open(tmp, "rb") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        pathlib.Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_text_atomic(path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically."""
     def write(tmp):
         with open(tmp, "w") as f:
-            for key, value in provenance(config).items():
+            f.write(text)
+    write_atomic(path, write)
+
+
+def write_csv_atomic(table, path, config=None, extra=None) -> None:
+    """Write a pandas table as CSV with '# key: value' provenance lines on top (``provenance``
+    of ``config``, then ``extra``), atomically; read it back with pandas.read_csv(path,
+    comment='#')."""
+    def write(tmp):
+        with open(tmp, "w") as f:
+            for key, value in {**provenance(config), **(extra or {})}.items():
                 f.write(f"# {key}: {value}\n")
             table.to_csv(f, index=False)
     write_atomic(path, write)
+
+
+def write_netcdf_atomic(ds, path) -> None:
+    """Write an xarray Dataset to ``path`` (netCDF4) atomically."""
+    write_atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), suffix=".nc.tmp")

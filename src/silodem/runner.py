@@ -15,7 +15,8 @@ import time
 
 from .checkpoint import load_state, save_state
 from .interrupt import Checked, Deferred, Interrupted
-from .output import build_dataset, write_netcdf_atomic
+from .output import build_dataset
+from .provenance import write_netcdf_atomic
 from .preflight import check_memory, check_writable
 from .progress import Progress
 from .silo import Discharge, Fill, make_fill

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .checkpoint import write_atomic
+from .provenance import write_atomic
 
 #: Placeholder element symbol of each species (0 fine, 1 coarse).
 SYMBOLS = ("H", "He")

@@ -7,13 +7,24 @@ import pandas as pd
 from .datasets import inside_coarse_free_edge
 
 
+#: Separates a band check's line from its last column, the paper's value ('-' where the paper
+#: gives none): a regression band says whether our results changed, the paper's value how
+#: they compare with the paper, which is reported, not checked.
+PAPER_SEP = " | paper: "
+
+
+def _paper(c) -> str:
+    return "-" if c is None or c.get("published") is None else f"{c['published']:g}"
+
+
 def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, bands: dict, claims: dict) -> list:
-    """Lines 'PASS ...' / 'FAIL ...', one per check.
+    """Lines 'PASS ...' / 'FAIL ...', one per check; a band check's line ends with the paper's
+    value after PAPER_SEP.
 
     bands: {constant name: [low, high]}; a missing or non-finite constant fails.
     claims: w_increases_with_chi_f (bool): at every R of every case, W does not decrease from
     one chi_f to the next by more than 2 combined standard errors; max_velocity_spread: the
-    largest velocity_spread_{case}; fine_fraction_max_pull: the largest |f - n_f| / sigma of
+    largest constant of quantity velocity_spread (one per case); fine_fraction_max_pull: the largest |f - n_f| / sigma of
     the fine fraction of any annulus with >= 20 crossings against the bulk number fraction,
     over the annuli inside r = R - r_c of the cases in fine_fraction_cases (default: all): a
     coarse grain's centre cannot cross within r_c of the rim (it would overlap it), so that band
@@ -28,7 +39,7 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
         ok = np.isfinite(value) and low <= value <= high
         err = f" +- {c['error']:.3g}" if c is not None and c.get("error") == c.get("error") and c.get("error") is not None else ""
         out.append(f"{'PASS' if ok else 'FAIL'} {name} = {value:.4g}{err}, band [{low}, {high}]"
-                   + ("" if c is not None else " (constant missing)"))
+                   + ("" if c is not None else " (constant missing)") + PAPER_SEP + _paper(c))
     if claims.get("w_increases_with_chi_f"):
         worst = None
         for (case, R), g in per_run.groupby(["case", "R"]):
@@ -43,7 +54,7 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
             out.append(f"{'PASS' if worst[0] > -2 else 'FAIL'} W increases with chi_f: smallest step "
                        f"{worst[0]:.2f} sigma (case {worst[1]}, R = {worst[2]:g} m), must be > -2")
     if "max_velocity_spread" in claims:
-        spreads = {k: v["value"] for k, v in constants.items() if k.startswith("velocity_spread_")}
+        spreads = {v["case"]: v["value"] for v in constants.values() if v.get("quantity") == "velocity_spread"}
         worst = max(spreads.values()) if spreads else float("nan")
         ok = np.isfinite(worst) and worst <= claims["max_velocity_spread"]
         out.append(f"{'PASS' if ok else 'FAIL'} scaled velocity profiles collapse: spreads {spreads}, "

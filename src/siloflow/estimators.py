@@ -262,3 +262,40 @@ def bulk_probe(probe_time, slab_velocity, slab_volume_fraction, t_start, t_end, 
         out[name] = float(values.mean())
         out[name + "_err"] = float(block_means.std(ddof=1) / math.sqrt(blocks))
     return out
+
+
+# ------------------------------------------------------------------ averaging over runs
+def seed_mean(values, errors=None, axis=-1):
+    """(mean, error, n) over ``axis`` (seeds, or runs): the rule of every averaged number.
+
+    Weighted by 1/error^2 over the finite values with finite errors > 0; the error is the
+    larger of the formal one, 1/sqrt(sum 1/error^2), and the scatter std(ddof=1)/sqrt(n) (runs
+    differ more than their errors).  With ``errors`` None: the plain mean of the finite values
+    and the scatter (NaN for n = 1).  NaN mean and error where n = 0.
+    """
+    v = np.moveaxis(np.asarray(values, dtype=float), axis, -1)
+    if errors is None:
+        e = np.ones_like(v)
+        ok = np.isfinite(v)
+    else:
+        e = np.moveaxis(np.asarray(errors, dtype=float), axis, -1)
+        ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
+    w = np.where(ok, 1.0 / np.where(ok, e, 1.0) ** 2, 0.0)
+    n = ok.sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.sum(w * np.where(ok, v, 0.0), axis=-1) / w.sum(axis=-1)
+        formal = 1.0 / np.sqrt(w.sum(axis=-1)) if errors is not None else np.full(n.shape, np.nan)
+        dev = np.where(ok, v - mean[..., None], 0.0)
+        scatter = np.where(n > 1, np.sqrt(np.sum(dev**2, axis=-1) / np.maximum(n - 1, 1) / np.maximum(n, 1)),
+                           np.nan)
+    err = np.fmax(formal, scatter)
+    if errors is not None:
+        err = np.where(n > 1, err, formal)
+    return np.where(n > 0, mean, np.nan), np.where(n > 0, err, np.nan), n
+
+
+def weighted_mean(values, errors):
+    """(mean, error, n) of 1-D ``values`` with ``errors`` by the rule of ``seed_mean``;
+    (NaN, NaN, 0) when no value has a finite error > 0."""
+    m, e, n = seed_mean(values, errors)
+    return float(m), float(e), int(n)

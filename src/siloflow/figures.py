@@ -4,7 +4,7 @@ silodem simulations: one public function per figure.
 Every function takes the data it needs and ``path``, the output PDF; it also writes the PNG
 next to it (same stem, ``.png``, 200 dpi) and returns the matplotlib Figure (not registered
 with pyplot, so nothing is left open).  Inputs are those of :mod:`siloflow.datasets` (case
-Datasets, SI units) and :func:`siloflow.constants.fit_all` (constants, per_run, profile_fits).
+Datasets, SI units) and :func:`siloflow.constants.fit_all` (constants, per_run).
 Lengths are plotted in mm, velocities in m/s or mm/s, W in kg/s.
 
 Styles: one colour (Okabe-Ito, colour-blind safe) and one marker per chi_f, the same in every
@@ -14,8 +14,10 @@ constant drops its line (the legend or the inset says so); NaN entries (runs tha
 reach a steady flow) are skipped.  Where the paper shows experimental data the figure title
 says 'simulation (silodem)'.
 
-Averages over seeds (Dataset figures): the mean of the finite runs, with the larger of the
-propagated error sqrt(sum err^2)/n and the scatter std/sqrt(n).  per_run figures plot every run.
+Averages over seeds (Dataset figures) follow the rule of every constant
+(siloflow.estimators.seed_mean).  per_run figures plot every run.  Every fitted number a
+figure draws or prints is a row of the constants (siloflow.constants.select), none is fitted
+here.
 """
 from __future__ import annotations
 
@@ -32,8 +34,9 @@ from matplotlib.collections import PatchCollection
 from matplotlib.patches import Circle, Patch
 from matplotlib.ticker import NullFormatter
 
-from . import fits, models
-from .datasets import inside_coarse_free_edge
+from . import models
+from .constants import select
+from .estimators import seed_mean
 from .models import G
 
 __all__ = ["chi_style", "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "sensitivity"]
@@ -126,20 +129,9 @@ def _errorbar(ax, x, y, yerr=None, xerr=None, chi=0.0, filled=True, line=False, 
 
 
 def _seed_mean(values, errors):
-    """Mean over the last axis (seeds) of the finite values and its error (see module doc)."""
-    v = np.asarray(values, dtype=float)
-    e = np.asarray(errors, dtype=float) if errors is not None else np.full_like(v, np.nan)
-    ok = np.isfinite(v)
-    n = ok.sum(axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        mean = np.where(n > 0, np.nansum(np.where(ok, v, 0.0), axis=-1) / np.maximum(n, 1), np.nan)
-        ee = np.where(ok & np.isfinite(e), e, 0.0)
-        prop = np.sqrt(np.sum(ee**2, axis=-1)) / np.maximum(n, 1)
-        scatter = np.where(n > 1, np.nanstd(np.where(ok, v, np.nan), axis=-1, ddof=1) / np.sqrt(np.maximum(n, 1)), 0.0)
-        scatter = np.where(np.isfinite(scatter), scatter, 0.0)
-    err = np.where(n > 0, np.maximum(prop, scatter), np.nan)
-    return mean, err
+    """(mean, error) over the last axis (seeds), siloflow.estimators.seed_mean."""
+    m, e, _ = seed_mean(values, errors)
+    return m, e
 
 
 def _var(ds, name, **sel):
@@ -198,9 +190,10 @@ def _profile(ds, name, chi, R, species="all"):
     return rc[ok], m[ok], err[ok]
 
 
-def _const(constants, name):
-    """(value, error) of a constant, or None when it is missing or not finite."""
-    c = (constants or {}).get(name)
+def _const(constants, quantity, case=None, chi_f=None):
+    """(value, error) of the constant of ``quantity`` at (case, chi_f), or None when it is
+    missing or not finite."""
+    c = select(constants, quantity, case, chi_f)
     if not c:
         return None
     try:
@@ -238,10 +231,6 @@ def _finite_rows(df, cols):
 
 def _cases(obj):
     return list(obj.keys()) if obj else []
-
-
-def _tag(case, chi):
-    return f"{case}_chi{float(chi):g}"
 
 
 def _save(fig, path):
@@ -455,7 +444,7 @@ def fig3(datasets, constants):
                     continue
                 drawn = True
                 chis.add(float(chi))
-                c = _const(constants, f"phi_B_slope_{_tag(case, chi)}")
+                c = _const(constants, "phi_B_slope", case, chi)
                 rho = np.nanmean(_var(ds, "rho", chi_f=chi)) if "rho" in ds else np.nan
                 Rs = np.nanmean(_var(ds, "silo_radius", chi_f=chi)) if "silo_radius" in ds else np.nan
                 if c is None or not (np.isfinite(rho) and np.isfinite(Rs)):
@@ -492,7 +481,7 @@ def fig3(datasets, constants):
                 groups.append(flat)
                 labels.append(f"{float(chi):g}")
                 means.append(per_R[np.isfinite(per_R)])
-                slopes.append(_const(constants, f"phi_B_slope_{_tag(case, chi)}"))
+                slopes.append(_const(constants, "phi_B_slope", case, chi))
                 chis.add(float(chi))
         if groups:
             pos = np.arange(len(groups))
@@ -604,7 +593,7 @@ def _largest_R(ds, chi):
     return float(R[-1]) if R.size else None
 
 
-def _velocity_panel(ax, ds, chi, R, species, pf, case):
+def _velocity_panel(ax, ds, chi, R, species, constants, case):
     """V(r) of one species with the sqrt(2gR)(1-(r/R)^2)^(1/2) line and the fit; True if drawn."""
     r, v, e = _profile(ds, "V", chi, R, species)
     colour = FINE_COLOUR if species == "fine" else COARSE_COLOUR
@@ -616,7 +605,7 @@ def _velocity_panel(ax, ds, chi, R, species, pf, case):
     rr = np.linspace(0, R, 200)
     ax.plot(rr * MM, models.velocity_profile(rr, R, 1.0, 0.5), color="k", lw=1.6,
             label=r"$\sqrt{2gR}\,[1-(r/R)^2]^{1/2}$")
-    fit = _species_fit(pf, case, chi, R, species)
+    fit = _species_fit(constants, case, chi, R, species)
     if fit is not None:
         gamma, a = fit
         ax.plot(rr * MM, models.velocity_profile(rr, R, gamma, a), color=colour, ls="--", lw=1.4,
@@ -627,25 +616,21 @@ def _velocity_panel(ax, ds, chi, R, species, pf, case):
     return True
 
 
-def _species_fit(profile_fits, case, chi, R, species):
-    """Seed mean (gamma, a) of the per-species velocity fit, or None."""
-    pf = (profile_fits or {}).get(case)
-    suffix = "" if species == "all" else f"_{species}"
-    if pf is None or f"gamma{suffix}" not in pf or f"a{suffix}" not in pf:
+def _species_fit(constants, case, chi, R, species):
+    """(gamma, a) of the species' velocity fit at (case, chi_f) if the constants hold it for
+    orifice R, or None."""
+    rows = [select(constants, f"{par}_{species}", case, chi) for par in ("gamma", "a")]
+    if any(c is None or c.get("R") is None or abs(float(c["R"]) - R) > 1e-12 for c in rows):
         return None
-    try:
-        g = np.atleast_1d(_var(pf, f"gamma{suffix}", chi_f=chi, R=R))
-        a = np.atleast_1d(_var(pf, f"a{suffix}", chi_f=chi, R=R))
-    except (KeyError, ValueError):
-        return None
-    g, a = np.nanmean(g), np.nanmean(a)
-    return (float(g), float(a)) if np.isfinite(g) and np.isfinite(a) and g > 0 else None
+    g, a = (float(c["value"]) for c in rows)
+    return (g, a) if np.isfinite(g) and np.isfinite(a) and g > 0 else None
 
 
 @_figure_function
-def fig5(datasets, profile_fits):
+def fig5(datasets, constants):
     """Fig. 5: (a) V(r) of the coarse and the fine grains of case A at the chi_f closest to 0.5
-    and the largest R, with sqrt(2gR)(1-(r/R)^2)^(1/2) and the per-species fit (dashed);
+    and the largest R, with sqrt(2gR)(1-(r/R)^2)^(1/2) and the per-species fit (dashed; the
+    constants gamma_fine, a_fine, gamma_coarse, a_coarse);
     (b) V / sqrt(2gR) against r/R for every chi_f (species 'all', largest R), case A and B."""
     fig = _new_figure(11.6, 8.8)
     axes = fig.subplot_mosaic([["coarse", "fine"], ["A", "B"]])
@@ -663,7 +648,7 @@ def fig5(datasets, profile_fits):
             _no_data(ax)
             ax.set_title(f"(a) {sp}, case A")
         else:
-            _velocity_panel(ax, ds, chi_sel, R_sel, sp, profile_fits, "A")
+            _velocity_panel(ax, ds, chi_sel, R_sel, sp, constants, "A")
             ax.set_title(rf"(a) {sp}, case A, $\chi_f$ = {chi_sel:g}, $R$ = {R_sel * MM:.3g} mm")
         ax.set_xlabel(r"$r$ [mm]")
         ax.set_ylabel(r"$V$ [m/s]")
@@ -712,26 +697,12 @@ def _finish(fig, chis, title):
 
 
 # ---------------------------------------------------------------------------- Fig. 6
-def _phi_c_fixed_nu(r, phi, err, R, inside, nu=4.0):
-    # annuli with a usable estimate, and inside (mask) the edge beyond which the largest grains
-    # cannot cross (datasets.inside_coarse_free_edge): there phi falls by geometry
-    ok = inside & np.isfinite(phi) & (phi > 0) & (r < R) & np.isfinite(err) & (err > 0) & (err < 0.5 * phi)
-    sig = err[ok]
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            f = fits.fit_volume_fraction_profile(r[ok], phi[ok], sig, R=R, nu=nu)
-        return f.value("phi_c"), f.error("phi_c")
-    except (ValueError, RuntimeError):
-        return None
-
-
 @_figure_function
-def fig6(datasets, profile_fits):
+def fig6(datasets, constants):
     """Fig. 6: (a) fraction of fine crossings per annulus (width r_f) against r, case A, each
     chi_f at its largest R, dashed lines: the bulk fine number fraction; (b) phi(r) against
-    r/R for case A and case B with phi_c (1 - (r/R)^2)^(1/4) (dashed; phi_c fitted with
-    nu = 4) for the monodisperse limits chi_f = 0 and 1."""
+    r/R for case A and case B with phi_c (1 - (r/R)^2)^(1/4) (dashed; the constant phi_c_nu4,
+    fitted with nu = 4) for the monodisperse limits chi_f = 0 and 1."""
     fig = _new_figure(12.0, 8.8)
     axes = fig.subplot_mosaic([["a", "a"], ["A", "B"]], height_ratios=[1, 1.15])
     chis = set()
@@ -781,8 +752,9 @@ def fig6(datasets, profile_fits):
                 Rs.add(R)
                 chis.add(float(chi))
                 if float(chi) in (0.0, 1.0):
-                    pc = _phi_c_fixed_nu(r, p, e, R, inside_coarse_free_edge(d, r, float(chi), R))
-                    if pc is not None:
+                    row = select(constants, "phi_c_nu4", case, chi)
+                    pc = _const(constants, "phi_c_nu4", case, chi)
+                    if pc is not None and row.get("R") is not None and abs(float(row["R"]) - R) < 1e-12:
                         xx = np.linspace(0, 1, 200)
                         fit_lines.append(ax.plot(xx, models.volume_fraction_profile(xx, 1.0, pc[0], 4.0),
                                                  color=chi_style(chi)["color"], ls="--", lw=1.5,
@@ -825,7 +797,7 @@ def fig7(per_run, constants):
                 if h is None:
                     continue
                 all_chis.add(float(chi))
-                pi_, al = (_const(constants, f"saturation_{n}_{_tag(case, chi)}") for n in ("phi_inf", "alpha"))
+                pi_, al = (_const(constants, f"saturation_{n}", case, chi) for n in ("phi_inf", "alpha"))
                 st = chi_style(chi)
                 fitted = pi_ is not None and al is not None and al[0] > 0
                 if fitted:
@@ -879,7 +851,7 @@ def fig8(per_run, constants):
     """Fig. 8: W / (rho sqrt(g) r_e^(5/2)) against R/r_e, every run, with Eq. 8
     pi phi_inf (1 - exp(-x/alpha)) x^(5/2) for the fitted (solid) and the paper's (dash-dot)
     phi_inf, alpha, and Beverloo (dashed) in the same variables, 2^(5/2) C <phi_B> (x - k)^(5/2)
-    (rho_B / rho = the mean phi_B of the runs); inset: the same on log-log axes."""
+    (rho_B / rho = the constant phi_B_mean); inset: the same on log-log axes."""
     fig = _new_figure(9.4, 6.4)
     ax = fig.add_subplot()
     ins = ax.inset_axes([0.09, 0.50, 0.36, 0.44])
@@ -915,7 +887,7 @@ def fig8(per_run, constants):
                        dict(color="0.45", lw=1.6, ls="-."),
                        "Eq. 8, paper\n" + rf"($\phi_\infty$ = {pub['phi_inf']}, $\alpha$ = {pub['alpha']})"))
         C, k = _const(constants, "beverloo_C"), _const(constants, "beverloo_k")
-        phib = float(np.nanmean(_col(df, "phi_B"))) if "phi_B" in df else math.nan
+        phib = (_const(constants, "phi_B_mean") or (math.nan,))[0]
         if C is not None and k is not None and np.isfinite(phib):
             curves.append((lambda t: 2**2.5 * C[0] * phib * np.clip(t - k[0], 0, None) ** 2.5,
                            dict(color="k", lw=1.6, ls="--"),

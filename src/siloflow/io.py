@@ -1,12 +1,16 @@
-"""Writing the analysis products atomically, each with the provenance of its inputs."""
+"""Reading and writing the analysis products: atomic, each with the provenance of its inputs
+(silodem.provenance)."""
 from __future__ import annotations
 
 import json
 
 import pandas as pd
 
-from silodem.checkpoint import write_atomic
-from silodem.provenance import provenance
+from silodem.provenance import provenance, write_csv_atomic, write_text_atomic
+
+#: Columns of constants.csv, in order (siloflow.constants module doc).
+CONSTANT_COLUMNS = ("name", "quantity", "case", "chi_f", "R", "value", "error", "n_runs", "published", "units",
+                    "description")
 
 
 def read_datasets(paths) -> dict:
@@ -19,25 +23,29 @@ def read_datasets(paths) -> dict:
     return out
 
 
-def write_netcdf(ds, path) -> None:
-    write_atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), suffix=".nc.tmp")
+def read_table(path) -> pd.DataFrame:
+    """A CSV table written by write_csv_atomic (provenance lines '# ...' skipped)."""
+    return pd.read_csv(path, comment="#")
 
 
-def _write_text(path, text: str) -> None:
-    with open(path, "w") as f:
-        f.write(text)
+def read_constants(path) -> dict:
+    """The constants of a constants.json file ({name: constant})."""
+    with open(path) as f:
+        return json.load(f)["constants"]
 
 
 def _runs(datasets) -> list:
     return [run for ds in datasets.values() for run in json.loads(ds.attrs["runs"])]
 
 
-def write_constants(constants: dict, per_run: pd.DataFrame, json_path, csv_path, per_run_path, datasets) -> None:
-    """constants.json (constants + provenance of the analysis and of every run), a CSV table
-    for people (name, value, error, n_runs, published, units, description), per-run CSV."""
+def write_constants(constants: dict, per_run: pd.DataFrame, json_path, csv_path, per_run_path, datasets,
+                    config=None) -> None:
+    """constants.json (constants + provenance of the analysis, ``config``, and of every run), a
+    CSV table for people (CONSTANT_COLUMNS) and the per-run CSV, both with provenance lines."""
     runs = [{k: v for k, v in r.items() if k != "spec_yaml"} for r in _runs(datasets)]
-    doc = {"constants": constants, "provenance": provenance(), "runs": runs}
-    write_atomic(json_path, lambda tmp: _write_text(tmp, json.dumps(doc, indent=1, default=float)))
-    table = pd.DataFrame([{"name": k, **v} for k, v in constants.items()])
-    write_atomic(csv_path, lambda tmp: table.to_csv(tmp, index=False))
-    write_atomic(per_run_path, lambda tmp: per_run.to_csv(tmp, index=False))
+    doc = {"constants": constants, "provenance": provenance(config), "runs": runs}
+    write_text_atomic(json_path, json.dumps(doc, indent=1, default=float))
+    table = pd.DataFrame([{"name": k, **v} for k, v in constants.items()], columns=list(CONSTANT_COLUMNS))
+    write_csv_atomic(table, csv_path, config)
+    write_csv_atomic(per_run, per_run_path, config)
+

@@ -25,8 +25,11 @@ import numpy as np
 G = 9.81  #: gravitational acceleration [m/s^2] (paper value)
 
 #: Published constants: phi_inf and alpha of Eq. 7 (Fig. 7b), nu and the velocity exponent a
-#: of the outlet profiles (Figs. 5, 6b).  alpha is in units of r_e (R' = R / r_e).
-PUBLISHED = {"phi_inf": 0.638, "alpha": 8.524, "nu": 4.0, "velocity_exponent": 0.5}
+#: of the outlet profiles (Figs. 5, 6b), gamma of V_c = sqrt(2 g gamma R) (the line
+#: sqrt(2 g R) of Fig. 5), the experiments' W(chi_f = 1) / W(chi_f = 0) (Fig. 2).  alpha is in
+#: units of r_e (R' = R / r_e).
+PUBLISHED = {"phi_inf": 0.638, "alpha": 8.524, "nu": 4.0, "velocity_exponent": 0.5, "gamma": 1.0,
+             "W_ratio_fine_over_coarse": 1.2}
 
 
 def effective_radius(chi_f, r_f, r_c):

@@ -6,7 +6,7 @@ exponent 1/nu of phi(r) (fitted inside r = R - r_c, as the constants), V_c / sqr
 sqrt(gamma) and the exponent a of V(r), phi_B (bulk slab probe in the steady window), the fine
 number fraction of the crossings inside r = R - r_c over the bulk's, W over Eq. 8 with the
 paper's constants; each with its standard error.  Per level (``level_table``): the weighted
-mean over seeds (siloflow.constants.weighted_mean, the rule of every constant) and the
+mean over seeds (siloflow.estimators.weighted_mean, the rule of every constant) and the
 relative change against the base point, level / base - 1, with the errors of both combined.
 """
 from __future__ import annotations
@@ -19,8 +19,9 @@ import pandas as pd
 import xarray as xr
 
 from . import models
-from .constants import profile_fit, weighted_mean
+from .constants import profile_fit
 from .datasets import case_dataset, grain_radii, inside_coarse_free_edge
+from .estimators import weighted_mean
 
 #: name: (label, units), in the figure's panel order
 QUANTITIES = {

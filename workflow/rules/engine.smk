@@ -7,7 +7,7 @@ rule contact_properties:
     params:
         cases=CASES,
         impact_speed=config["engine"]["impact_speed"],
-        dt_fraction=config["engine"]["dt_fraction"],
+        impact_dt_fraction=config["engine"]["impact_dt_fraction"],
         results_version=RESULTS_VERSION,
     log:
         "results/logs/contact_properties.log",

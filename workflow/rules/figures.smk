@@ -5,7 +5,6 @@ ANALYSIS = dict(
     datasets=expand("results/datasets/case_{case}.nc", case=CASES),
     constants=rules.fit.output.constants,
     per_run=rules.fit.output.per_run,
-    profile_fits=rules.fit.output.profile_fits,
 )
 
 

@@ -61,8 +61,12 @@ properties:
     additionalProperties: false
     properties:
       impact_speed: {$ref: "#/definitions/positive"}
-      dt_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.1}
-    required: [impact_speed, dt_fraction]
+      impact_dt_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.1
+        description: time step of the contact-property impacts (results/engine/contact_properties.csv) as a fraction of the contact time; the simulations' time step is the run spec's dt_fraction
+    required: [impact_speed, impact_dt_fraction]
   checks:
     type: object
     description: CI bands for the fitted constants and the paper's qualitative claims

@@ -1,7 +1,7 @@
 """Snakemake adapter: all runs of one case -> the case dataset (netCDF)."""
 import logging
 
-from silodem.checkpoint import write_atomic
+from silodem.provenance import write_netcdf_atomic
 from silodem.cli import logged
 from siloflow.datasets import case_dataset
 
@@ -10,4 +10,4 @@ with logged(snakemake.log[0]) as log:
     ds = case_dataset(snakemake.input.runs, snakemake.wildcards.case, snakemake.params.annulus_width,
                       snakemake.params.blocks)
     logging.info("%s", ds)
-    write_atomic(snakemake.output.dataset, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), suffix=".nc.tmp")
+    write_netcdf_atomic(ds, snakemake.output.dataset)

@@ -1,14 +1,9 @@
 """Snakemake adapter: draw one paper figure (the rule's name) from the analysis products."""
-import json
-
-import pandas as pd
-import xarray as xr
-
 from silodem.checkpoint import load_state
 from silodem.cli import logged
 from silodem.presets import CASES
 from siloflow import figures
-from siloflow.io import read_datasets
+from siloflow.io import read_constants, read_datasets, read_table
 
 with logged(snakemake.log[0]) as log:
     name = snakemake.rule
@@ -22,11 +17,9 @@ with logged(snakemake.log[0]) as log:
                       float(fill.system.walls[0].radius))
     else:
         datasets = read_datasets(snakemake.input.datasets)
-        with open(snakemake.input.constants) as f:
-            constants = json.load(f)["constants"]
-        per_run = pd.read_csv(snakemake.input.per_run)
-        profile_fits = {c: xr.open_dataset(p).load() for c, p in zip(datasets, snakemake.input.profile_fits)}
+        constants = read_constants(snakemake.input.constants)
+        per_run = read_table(snakemake.input.per_run)
         args = {"fig2": (datasets,), "fig3": (datasets, constants), "fig4": (per_run, constants),
-                "fig5": (datasets, profile_fits), "fig6": (datasets, profile_fits),
+                "fig5": (datasets, constants), "fig6": (datasets, constants),
                 "fig7": (per_run, constants), "fig8": (per_run, constants)}[name]
         getattr(figures, name)(out, *args)

@@ -2,8 +2,9 @@
 import logging
 
 from silodem.cli import logged
+from silodem.provenance import write_netcdf_atomic
 from siloflow.constants import fit_all
-from siloflow.io import read_datasets, write_constants, write_netcdf
+from siloflow.io import read_datasets, write_constants
 
 with logged(snakemake.log[0]) as log:
     logging.basicConfig(stream=log, level=logging.INFO, format="%(asctime)s %(message)s")
@@ -12,6 +13,6 @@ with logged(snakemake.log[0]) as log:
     for name, c in constants.items():
         logging.info("%s = %s +- %s (published %s)", name, c["value"], c["error"], c["published"])
     write_constants(constants, per_run, snakemake.output.constants, snakemake.output.table, snakemake.output.per_run,
-                    datasets)
+                    datasets, config=dict(snakemake.params))
     for case, path in zip(snakemake.params.cases, snakemake.output.profile_fits):
-        write_netcdf(profile_fits[case], path)
+        write_netcdf_atomic(profile_fits[case], path)

@@ -2,9 +2,8 @@
 import logging
 
 from silodem.cli import logged
-from silodem.provenance import provenance, write_csv_atomic
+from silodem.provenance import provenance, write_csv_atomic, write_netcdf_atomic
 from siloflow import sensitivity
-from siloflow.io import write_netcdf
 
 with logged(snakemake.log[0]) as log:
     logging.basicConfig(stream=log, level=logging.INFO, format="%(asctime)s %(message)s")
@@ -14,6 +13,6 @@ with logged(snakemake.log[0]) as log:
     study = {"factors": snakemake.params.factors, "analysis": a}
     ds.attrs.update({f"analysis_{k}": str(v) for k, v in provenance(study).items()})
     logging.info("%s", ds)
-    write_netcdf(ds, snakemake.output.dataset)
+    write_netcdf_atomic(ds, snakemake.output.dataset)
     write_csv_atomic(sensitivity.level_frame(ds), snakemake.output.table, study)
     write_csv_atomic(sensitivity.run_frame(ds), snakemake.output.per_run, study)
