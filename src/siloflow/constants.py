@@ -149,6 +149,13 @@ def derive_columns(per_run: pd.DataFrame, g: float = models.G) -> pd.DataFrame:
     return per_run
 
 
+def correlation(fit, a: str, b: str) -> float:
+    """Correlation coefficient of the fitted parameters a and b (from the fit covariance)."""
+    i, j = fit.names.index(a), fit.names.index(b)
+    cov = fit.covariance
+    return float(cov[i, j] / math.sqrt(cov[i, i] * cov[j, j]))
+
+
 def global_constants(per_run: pd.DataFrame, constants: Constants, g: float = models.G) -> pd.DataFrame:
     """Stage 3: Eq. 7 collapse, Eq. 8 deviations, Beverloo, bulk balance, weighted means of the
     profile fits over every run; returns per_run with the fitted Eq. 8 columns added."""
@@ -159,8 +166,7 @@ def global_constants(per_run: pd.DataFrame, constants: Constants, g: float = mod
         "Eq. 7 collapse: asymptotic Omega phi_c", models.PUBLISHED["phi_inf"])
     put("alpha", coll.value("alpha"), coll.error("alpha"), len(good), "1",
         "Eq. 7 collapse: scale of R' = R/r_e", models.PUBLISHED["alpha"])
-    cov = coll.covariance
-    put("phi_inf_alpha_correlation", cov[0, 1] / math.sqrt(cov[0, 0] * cov[1, 1]), math.nan, len(good), "1",
+    put("phi_inf_alpha_correlation", correlation(coll, "phi_inf", "alpha"), math.nan, len(good), "1",
         "correlation of the fitted phi_inf and alpha (Eq. 7), for error propagation")
     per_run = per_run.copy()
     per_run["W_eq8_fitted"] = models.flow_rate_eq8(per_run.R_prime, per_run.rho, per_run.r_e,
@@ -178,8 +184,7 @@ def global_constants(per_run: pd.DataFrame, constants: Constants, g: float = mod
     bev = fits.fit_beverloo(2 * bulk.R, bulk.W, bulk.rho * bulk.phi_B, 2 * bulk.r_e, bulk.W_err)
     put("beverloo_C", bev.value("C"), bev.error("C"), len(bulk), "1", "Beverloo Eq. 3 with d = d_e (Fig. 4)")
     put("beverloo_k", bev.value("k"), bev.error("k"), len(bulk), "1", "Beverloo Eq. 3 with d = d_e (Fig. 4)")
-    cov = bev.covariance
-    put("beverloo_C_k_correlation", cov[0, 1] / math.sqrt(cov[0, 0] * cov[1, 1]), math.nan, len(bulk), "1",
+    put("beverloo_C_k_correlation", correlation(bev, "C", "k"), math.nan, len(bulk), "1",
         "correlation of the fitted Beverloo C and k, for error propagation")
     m, e, n = weighted_mean(bulk.phi_B, bulk.phi_B_err)
     put("phi_B_mean", m, e, n, "1", "bulk volume fraction of the Beverloo runs (rho_B / rho of Fig. 8's Beverloo line)")
@@ -196,8 +201,9 @@ def global_constants(per_run: pd.DataFrame, constants: Constants, g: float = mod
 
 def largest_R(ds, chi):
     """Largest orifice radius [m] with a steady run at chi_f = chi, or None."""
-    w = ds.W.sel(chi_f=chi)
-    R = ds.R.values[np.isfinite(w.values).any(axis=-1)] if "seed" in w.dims else ds.R.values[np.isfinite(w.values)]
+    w = ds.W.sel(chi_f=chi).transpose("R", ...)
+    finite = np.isfinite(w.values).reshape(w.sizes["R"], -1).any(axis=-1)
+    R = ds.R.values[finite]
     return float(R.max()) if R.size else None
 
 
@@ -215,7 +221,7 @@ def seed_mean_profile(ds, name, chi, R, species="all"):
     dims = [d for d in da.dims if d != "seed"] + ["seed"]
     m, e, _ = seed_mean(da.transpose(*dims).values, err.transpose(*dims).values)
     r = rr.transpose(*[d for d in dims if d in rr.dims]).values
-    r = np.nanmax(r, axis=-1) if r.ndim == 2 else r
+    r = np.fmax.reduce(r, axis=-1) if r.ndim == 2 else r       # the same centres in every seed (NaN: padding)
     ok = np.isfinite(r) & np.isfinite(m) & (r < R)
     return r[ok], m[ok], e[ok]
 
@@ -229,7 +235,7 @@ def _phi_c_fixed_nu(ds, chi, R, nu=FIG6_NU):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             f = fits.fit_volume_fraction_profile(r[ok], phi[ok], err[ok], R=R, nu=nu)
-        return f.value("phi_c"), f.error("phi_c"), int(ok.sum())
+        return f.value("phi_c"), f.error("phi_c")
     except (ValueError, RuntimeError):
         return None
 

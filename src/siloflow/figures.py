@@ -35,7 +35,7 @@ from matplotlib.patches import Circle, Patch
 from matplotlib.ticker import NullFormatter
 
 from . import models
-from .constants import select
+from .constants import seed_mean_profile, select
 from .estimators import seed_mean
 from .models import G
 
@@ -165,29 +165,11 @@ def _R_with_data(ds, chi):
 
 
 def _profile(ds, name, chi, R, species="all"):
-    """(r_center [m], seed-mean, error) of an outlet profile at (chi, R, species); finite, r < R."""
-    empty = (np.zeros(0), np.zeros(0), np.zeros(0))
+    """(r_center [m], seed-mean, error) of an outlet profile at (chi, R, species); finite, r < R
+    (siloflow.constants.seed_mean_profile, the profiles the constants are fitted to)."""
     if name not in ds:
-        return empty
-    sel = dict(chi_f=chi, R=R)
-    if "species" in ds[name].dims:
-        sel["species"] = species
-    v, e = _var(ds, name, **sel), _var(ds, name + "_err", **sel)
-    rname = "r_center_f" if "annulus_f" in ds[name].dims else "r_center"
-    r = _var(ds, rname, chi_f=chi, R=R)
-    if r is None or v.ndim not in (1, 2):
-        return empty
-    if v.ndim == 1:
-        v = v[:, None]
-        e = None if e is None else e[:, None]
-    if r.ndim == 1:
-        r = r[:, None]
-    m, err = _seed_mean(v, e)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        rc = np.nanmean(r, axis=-1)
-    ok = np.isfinite(rc) & np.isfinite(m) & (rc < R)
-    return rc[ok], m[ok], err[ok]
+        return np.zeros(0), np.zeros(0), np.zeros(0)
+    return seed_mean_profile(ds, name, chi, R, species)
 
 
 def _const(constants, quantity, case=None, chi_f=None):

@@ -1,0 +1,58 @@
+"""Command line: ``siloflow predict`` (the flow rate of a mixture through an orifice from a
+results folder's fitted constants or the paper's; siloflow.predict).
+
+Bad input ends in one line ``siloflow: error: ...`` and exit code 2; warnings (an R' outside
+the fitted range) go to stderr as ``siloflow: warning: ...``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from . import predict
+
+
+def _parser():
+    ap = argparse.ArgumentParser(prog="siloflow", description="Analysis of silodem silo discharges")
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("predict", help="flow rate W [kg/s] of a mixture through an orifice (Eq. 8, Beverloo)",
+                       description="W from Eq. 8 (phi_inf, alpha) and Beverloo's Eq. 3 (C, k, phi_B) with "
+                                   "the effective radius r_e = chi_f r_f + (1 - chi_f) r_c; errors from the "
+                                   "fit covariance.  SI units.")
+    p.add_argument("--r-fine", type=float, required=True, help="fine grain radius r_f [m]")
+    p.add_argument("--r-coarse", type=float, required=True, help="coarse grain radius r_c [m]")
+    p.add_argument("--density", type=float, required=True, help="grain density rho [kg/m^3]")
+    p.add_argument("--chi-f", type=float, required=True, help="fine mass fraction chi_f in [0, 1]")
+    p.add_argument("--orifice-radius", type=float, required=True, help="orifice radius R [m]")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--results", metavar="PATH", help="a results folder (its constants/constants.json) or a constants.json")
+    src.add_argument("--paper", action="store_true", help="the paper's Eq. 8 constants (phi_inf = 0.638, alpha = 8.524)")
+    p.add_argument("--phi-B", type=float, default=None, help="bulk volume fraction for Beverloo (default: the constant phi_B_mean)")
+    p.add_argument("--json", action="store_true", help="print the predictions as JSON")
+    return ap
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    mixture = (args.r_fine, args.r_coarse, args.density, args.chi_f, args.orifice_radius)
+    try:
+        if args.paper:
+            where = "the paper"
+            out = [predict.predict_eq8(*mixture)]
+        else:
+            constants, where = predict.load_constants(args.results)
+            out = [predict.predict_eq8(*mixture, constants=constants, where=where),
+                   predict.predict_beverloo(*mixture, constants, where, phi_B=args.phi_B)]
+    except predict.PredictError as exc:
+        print(f"siloflow: error: {exc}", file=sys.stderr)
+        return 2
+    for p in out:
+        for w in p["warnings"]:
+            print(f"siloflow: warning: {p['model']}: {w}", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"constants": where, "predictions": out}, indent=1, default=float))
+    else:
+        for p in out:
+            print(predict.format_prediction(p, where))
+    return 0
