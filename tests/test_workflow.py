@@ -117,7 +117,8 @@ def _run_checker(tmp_path, constants, bands):
         "class Params(dict):\n"
         "    __getattr__ = dict.__getitem__\n"
         f"snakemake = ns(input=ns(constants={str(tmp_path / 'constants.json')!r}, "
-        f"per_run={str(tmp_path / 'per_run.csv')!r}, datasets=[]), params=Params(bands={bands!r}, claims={{}}), "
+        f"per_run={str(tmp_path / 'per_run.csv')!r}, datasets=[], reference=[]), "
+        f"params=Params(bands={bands!r}, claims={{}}, band_sd=None), "
         f"log=[{str(tmp_path / 'check.log')!r}], output=ns(report={str(tmp_path / 'check.txt')!r}))\n"
         f"runpy.run_path({str(ROOT / 'workflow/scripts/check_constants.py')!r}, "
         "init_globals={'snakemake': snakemake})\n")

@@ -82,3 +82,42 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
                    + (f"; no annulus with >= 20 crossings inside r = R - r_c in case(s) {', '.join(unchecked)}"
                       if unchecked else ""))
     return out
+
+
+def check_reference(constants: dict, per_run: pd.DataFrame, reference: dict, k: float) -> list:
+    """Regression checks against a campaign's seed reference (siloflow.reference): lines
+    'PASS ...' / 'FAIL ...' for every constant of reference['constants'], every run of
+    reference['flow_rates'] (W of each run in per_run, by case, chi_f, R; a run of the
+    reference missing from per_run fails) and, per case, the mean of W / W_mean - 1 over its
+    runs (reference['mean_ratio']); bands mean +- k SD sqrt(1 + 1/n) (reference.band).
+    Constant lines end with the paper's value after PAPER_SEP."""
+    from .reference import band
+    out = []
+    for r in reference["constants"].itertuples():
+        c = constants.get(r.name)
+        value = float(c["value"]) if c is not None and c["value"] is not None else float("nan")
+        lo, hi = band(r.mean, r.sd, r.n_seeds, k)
+        ok = np.isfinite(value) and lo <= value <= hi
+        err = f" +- {c['error']:.3g}" if c is not None and np.isfinite(c.get("error") or np.nan) else ""
+        paper = "-" if r.published is None or r.published != r.published else f"{r.published:g}"
+        out.append(f"{'PASS' if ok else 'FAIL'} {r.name} = {value:.4g}{err}, band [{lo:.4g}, {hi:.4g}] "
+                   f"(seeds {r.mean:.4g} +- {r.sd:.2g} SD, n = {r.n_seeds})"
+                   + ("" if c is not None else " (constant missing)") + PAPER_SEP + paper)
+    flows = reference["flow_rates"]
+    merged = flows.merge(per_run[["case", "chi_f", "R", "seed", "W"]], on=["case", "chi_f", "R"], how="left")
+    for r in merged.itertuples():
+        lo, hi = band(r.W_mean, r.W_sd, r.n_seeds, k)
+        ok = np.isfinite(r.W) and lo <= r.W <= hi
+        seed = "" if r.seed != r.seed else f" seed {int(r.seed)}"
+        out.append(f"{'PASS' if ok else 'FAIL'} W of case {r.case} chi_f = {r.chi_f:g} R = {r.R:g} m{seed} = "
+                   f"{r.W:.4g} kg/s, band [{lo:.4g}, {hi:.4g}] (seeds {r.W_mean:.4g} +- {r.W_sd:.2g} SD, "
+                   f"n = {r.n_seeds})" + (" (run missing)" if r.W != r.W else ""))
+    for r in reference["mean_ratio"].itertuples():
+        m = merged[(merged.case == r.case) & np.isfinite(merged.W)]
+        value = float(np.mean(m.W / m.W_mean - 1)) if len(m) else float("nan")
+        lo, hi = band(r.mean, r.sd, r.n_seeds, k)
+        ok = np.isfinite(value) and lo <= value <= hi
+        out.append(f"{'PASS' if ok else 'FAIL'} mean W / reference - 1 over the {len(m)} runs of case {r.case} = "
+                   f"{100 * value:+.2f} %, band [{100 * lo:+.2f}, {100 * hi:+.2f}] % (seeds SD {100 * r.sd:.2f} %, "
+                   f"n = {r.n_seeds})")
+    return out

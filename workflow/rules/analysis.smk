@@ -53,16 +53,22 @@ rule constants:
         rules.fit.output,
 
 
+REFERENCE = config.get("checks", {}).get("reference")
+REFERENCE_TABLES = ("constants", "flow_rates", "mean_ratio")
+
+
 rule check_constants:
     input:
         constants=rules.fit.output.constants,
         per_run=rules.fit.output.per_run,
         datasets=expand("results/datasets/case_{case}.nc", case=CASES),
+        reference=[f"{REFERENCE['dir']}/{t}.csv" for t in REFERENCE_TABLES] if REFERENCE else [],
     output:
         report="results/constants/check.txt",
     params:
         bands=config.get("checks", {}).get("bands", {}),
         claims=config.get("checks", {}).get("claims", {}),
+        band_sd=REFERENCE["band_sd"] if REFERENCE else None,
         analysis_version=ANALYSIS_VERSION,
     log:
         "results/logs/check_constants.log",
@@ -71,3 +77,24 @@ rule check_constants:
         mem_mb=1000,
     script:
         "../scripts/check_constants.py"
+
+
+# The regression reference of a campaign run over several seeds (README: Constants CI can
+# trust): `snakemake --cores 2 reference --configfile config/ci.yaml config/seeds.yaml`, then
+# review and copy results/reference/*.csv to the checks.reference.dir of the campaign's file.
+rule reference:
+    input:
+        datasets=expand("results/datasets/case_{case}.nc", case=CASES),
+    output:
+        tables=[f"results/reference/{t}.csv" for t in REFERENCE_TABLES],
+    params:
+        constants=REFERENCE["constants"] if REFERENCE else [],
+        seeds=config["seeds"],
+        analysis_version=ANALYSIS_VERSION,
+    log:
+        "results/logs/reference.log",
+    resources:
+        runtime=10,
+        mem_mb=2000,
+    script:
+        "../scripts/reference.py"

@@ -79,6 +79,19 @@ properties:
           items: {type: number}
           minItems: 2
           maxItems: 2
+      reference:
+        type: object
+        description: regression reference of this campaign over several seeds (rule reference; siloflow.reference)
+        additionalProperties: false
+        properties:
+          dir: {type: string, description: "folder of constants.csv, flow_rates.csv, mean_ratio.csv"}
+          band_sd: {type: number, minimum: 3, maximum: 5, description: "band half-width in seed SDs (x sqrt(1 + 1/n))"}
+          constants:
+            type: array
+            items: {type: string}
+            minItems: 1
+            uniqueItems: true
+        required: [dir, band_sd, constants]
       claims:
         type: object
         additionalProperties: false

@@ -2,14 +2,17 @@
 fails (and names each failing constant, its value and band) if any check fails."""
 from silodem.cli import logged
 from silodem.provenance import provenance, write_text_atomic
-from siloflow.checks import check_constants
+from siloflow.checks import check_constants, check_reference
 from siloflow.io import read_constants, read_datasets, read_table
 
 with logged(snakemake.log[0]) as log:
     constants = read_constants(snakemake.input.constants)
     datasets = read_datasets(snakemake.input.datasets)
-    lines = check_constants(constants, read_table(snakemake.input.per_run), datasets,
-                            snakemake.params.bands, snakemake.params.claims)
+    per_run = read_table(snakemake.input.per_run)
+    lines = check_constants(constants, per_run, datasets, snakemake.params.bands, snakemake.params.claims)
+    if snakemake.input.reference:
+        tables = dict(zip(("constants", "flow_rates", "mean_ratio"), map(read_table, snakemake.input.reference)))
+        lines += check_reference(constants, per_run, tables, snakemake.params.band_sd)
     text = "\n".join(lines) + "\n"
     log.write(text)
     failed = [ln for ln in lines if ln.startswith("FAIL")]
