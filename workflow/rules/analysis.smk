@@ -98,3 +98,26 @@ rule reference:
         mem_mb=2000,
     script:
         "../scripts/reference.py"
+
+
+# Effective-size definitions side by side (README: Effective size): `snakemake --cores 2
+# effective_size`; not part of `all`.
+rule effective_size:
+    input:
+        per_run=rules.fit.output.per_run,
+        datasets=expand("results/datasets/case_{case}.nc", case=CASES),
+    output:
+        table="results/effective_size/effective_size.csv",
+        constants="results/effective_size/constants.json",
+        pdf=report("results/figures/effective_size.pdf", caption="../report/effective_size.rst", category="Figures"),
+        png="results/figures/effective_size.png",
+    params:
+        n_boot=200,
+        analysis_version=ANALYSIS_VERSION,
+    log:
+        "results/logs/effective_size.log",
+    resources:
+        runtime=10,
+        mem_mb=2000,
+    script:
+        "../scripts/effective_size.py"
