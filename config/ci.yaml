@@ -22,6 +22,8 @@ engine:
   impact_speed: 0.5
   impact_dt_fraction: 0.02  # time step / contact time of the contact-property impacts only
 checks:                       # claims: inherited from config/config.yaml
+  # To be replaced by checks.reference (README: Regression reference of the CI campaign) once
+  # the reference of this campaign over five seeds is built: issue 12.
   # Bands sized on the CI campaign over three seeds (1, 2, 3; 2026-12-12): the mean of the
   # three +- 4 x the larger of their standard deviation and the typical stated error, stretched
   # to include the paper's value (the CI silos, 1.2-2.8 R wide with fills of 1-2 silo radii,

@@ -2,6 +2,7 @@
 propagated from the fit covariance, warnings outside the fitted R', clear errors."""
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -99,7 +100,7 @@ def test_prediction_at_a_fitted_run_equals_the_fit_stage():
 ])
 def test_bad_input_is_named(change, message):
     args = dict(GLASS, orifice_radius=0.01) | change
-    with pytest.raises(predict.PredictError, match=message.replace("[", r"\[").replace("]", r"\]")):
+    with pytest.raises(predict.PredictError, match=re.escape(message)):
         predict.predict_eq8(**args)
 
 

@@ -49,7 +49,8 @@ def test_eq8_is_eq6_with_eq7_and_omega_phi_c_inverts_eq6():
     D = 2 * R
     y = models.beverloo(D, 0.58, 1.5, 1500.0, 2 * r_e) ** 0.4
     assert np.allclose(np.diff(y, 2), 0, atol=1e-12)
-    assert PUBLISHED == {"phi_inf": 0.638, "alpha": 8.524, "nu": 4, "velocity_exponent": 0.5}
+    assert PUBLISHED == {"phi_inf": 0.638, "alpha": 8.524, "nu": 4, "velocity_exponent": 0.5, "gamma": 1.0,
+                         "W_ratio_fine_over_coarse": 1.2}
     with pytest.raises(ValueError, match="chi_f"):
         models.effective_radius(1.2, 1e-3, 1.5e-3)
 

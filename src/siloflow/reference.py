@@ -69,9 +69,10 @@ def mean_ratio_reference(per_run: pd.DataFrame, flow_ref: pd.DataFrame) -> pd.Da
     """Per case: the mean over its runs of W / W_mean - 1 for each seed, and its sd over the
     seeds (the statistic of check_flow_rates that catches a shift of every run of a case)."""
     merged = per_run.merge(flow_ref, on=["case", "chi_f", "R"])
+    merged["ratio"] = merged.W / merged.W_mean - 1
     rows = []
     for case, s in merged.groupby("case", sort=True):
-        per_seed = s.groupby("seed").apply(lambda t: float(np.mean(t.W / t.W_mean - 1)), include_groups=False)
+        per_seed = s.groupby("seed").ratio.mean()
         rows.append(dict(case=case, mean=float(per_seed.mean()), sd=float(per_seed.std(ddof=1)),
                          n_seeds=len(per_seed)))
     return pd.DataFrame(rows)

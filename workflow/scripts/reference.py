@@ -13,6 +13,9 @@ from siloflow.io import read_datasets
 
 with logged(snakemake.log[0]) as log:
     logging.basicConfig(stream=log, level=logging.INFO, format="%(asctime)s %(message)s")
+    if not snakemake.params.constants:
+        raise ValueError("config: checks.reference (dir, band_sd, constants) is not set: it names the constants "
+                         "the reference holds")
     datasets = read_datasets(snakemake.input.datasets)
     per_seed = reference.seed_constants(datasets)
     per_run = derive_columns(run_fits(datasets)[0])
