@@ -61,8 +61,12 @@ properties:
     additionalProperties: false
     properties:
       impact_speed: {$ref: "#/definitions/positive"}
-      dt_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.1}
-    required: [impact_speed, dt_fraction]
+      impact_dt_fraction:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.1
+        description: time step of the contact-property impacts (results/engine/contact_properties.csv) as a fraction of the contact time; the simulations' time step is the run spec's dt_fraction
+    required: [impact_speed, impact_dt_fraction]
   checks:
     type: object
     description: CI bands for the fitted constants and the paper's qualitative claims
@@ -75,6 +79,19 @@ properties:
           items: {type: number}
           minItems: 2
           maxItems: 2
+      reference:
+        type: object
+        description: regression reference of this campaign over several seeds (rule reference; siloflow.reference)
+        additionalProperties: false
+        properties:
+          dir: {type: string, description: "folder of constants.csv, flow_rates.csv, mean_ratio.csv"}
+          band_sd: {type: number, minimum: 3, maximum: 5, description: "band half-width in seed SDs (x sqrt(1 + 1/n))"}
+          constants:
+            type: array
+            items: {type: string}
+            minItems: 1
+            uniqueItems: true
+        required: [dir, band_sd, constants]
       claims:
         type: object
         additionalProperties: false
