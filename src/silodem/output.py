@@ -36,7 +36,8 @@ PROBE_VARS = {
 RUN_TITLE = "silodem silo discharge run"
 
 #: Attributes that depend on the machine and the moment, not on the physics.
-TIMING_ATTRS = ("wall_clock_s", "particle_steps_per_s", "fill_wall_clock_s", "created", "git_revision")
+TIMING_ATTRS = ("wall_clock_s", "wall_clock_transient_s", "particle_steps_per_s", "fill_wall_clock_s", "created",
+                "git_revision")
 
 
 def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
