@@ -17,8 +17,10 @@ from silodem.output import TIMING_ATTRS
 from silodem.spec import load_spec
 from silodem.summary import flow_rate
 
+# 3000 steady crossings (about 1.1 s of flow): long enough for the bulk slab flux check to
+# resolve a 5 % error of phi_B or v_S (test_flow_rate_equals_the_bulk_slab_flux)
 MONO = {"case": "A", "chi_f": 1.0, "n_particles": 4000, "orifice_radius": 7.0e-3, "silo_radius": 17.5e-3,
-        "discharge": {"steady_crossings": 600}, "seed": 3}
+        "discharge": {"steady_crossings": 3000}, "seed": 3}
 BINARY = {"case": "A", "chi_f": 0.5, "n_particles": 4000, "orifice_radius": 7.5e-3, "silo_radius": 18.75e-3,
           "discharge": {"steady_crossings": 800}, "seed": 4}
 TINY = {"case": "A", "chi_f": 0.5, "n_particles": 600, "orifice_radius": 5.0e-3, "silo_radius": 12.0e-3,
@@ -58,10 +60,10 @@ def test_mass_balance_and_no_crossing_through_the_plate(which, request):
     ds = request.getfixturevalue(which)
     a = ds.attrs
     signed = np.where(ds.direction.values < 0, ds.mass.values, -ds.mass.values).sum()
+    assert a["crossings_outside_orifice"] == 0       # first: a hole in the plate also breaks the balance
     assert a["reinserted"] > 0
     assert signed == pytest.approx(a["reinserted_mass_kg"] + a["in_flight_mass_kg"], rel=1e-12)
     assert a["crossed_mass_kg"] == pytest.approx(signed, rel=1e-12)
-    assert a["crossings_outside_orifice"] == 0
     spec = load_spec(MONO if which == "mono" else BINARY)
     assert a["status"] == "completed" and a["steady_crossings"] >= spec["discharge"]["steady_crossings"]
 
@@ -246,22 +248,58 @@ def test_shared_fill_and_snapshot(tmp_path):
     np.testing.assert_array_equal(atoms.arrays["grain_species"], f.species)
 
 
+PAIRED_BLOCKS = 20
+
+
+def paired_flux_error(ds, blocks=PAIRED_BLOCKS):
+    """Standard error of W - rho phi_B pi R_S^2 v_S from paired blocks of the same steady
+    window: in each of ``blocks`` equal sub-windows, W_b from the crossings in it minus
+    rho pi R_S^2 phi_b v_b from the probe samples in it; std(ddof=1) / sqrt(blocks)."""
+    a = ds.attrs
+    spec = yaml.safe_load(a["spec_yaml"])
+    t0, t1 = a["steady_start_s"], a["steady_end_s"]
+    sel = steady(ds)
+    w_b = flow_rate(ds.crossing_time.values[sel], ds.mass.values[sel], t0, t1, blocks)[2]
+    pt = ds.probe_time.values
+    inside = (pt >= t0) & (pt < t1)
+    edges = np.linspace(t0, t1, blocks + 1)
+    n = np.histogram(pt[inside], bins=edges)[0]
+    assert n.min() >= 5, n                   # probe samples in every block
+    phi_b, v_b = (np.histogram(pt[inside], bins=edges, weights=x[inside])[0] / n
+                  for x in (ds.slab_volume_fraction.values, ds.slab_velocity.values))
+    d_b = w_b - spec["density"] * math.pi * spec["silo_radius"] ** 2 * phi_b * v_b
+    return float(d_b.std(ddof=1) / math.sqrt(blocks))
+
+
+# the largest relative error of phi_B or v_S each run must resolve at 3 standard errors
+# (mono: the long run; binary: its window of 800 crossings, which keeps the test cheap)
+RESOLVES = {"mono": 0.05, "binary": 0.12}
+
+
 @pytest.mark.parametrize("which", ["mono", "binary"])
 def test_flow_rate_equals_the_bulk_slab_flux(which, request, tmp_path):
     """Mass conservation on a real run file: W from the orifice crossings equals the mass flux
-    through the bulk slab, rho phi_B pi R_S^2 v_S from the probes, within three combined
-    standard errors (siloflow's block errors of W, phi_B and v_S); the fine and coarse profiles
-    of a mixture add up to its mass flux per annulus."""
+    through the bulk slab, rho phi_B pi R_S^2 v_S from the probes (siloflow's values), within
+    three standard errors of their difference; on the monodisperse run that error is small
+    enough for a 5 % error of phi_B or v_S to fail; the fine and coarse profiles of a mixture
+    add up to its mass flux per annulus."""
     from siloflow.datasets import summarize_run
+    ds = request.getfixturevalue(which)
     path = tmp_path / f"{which}.nc"
-    request.getfixturevalue(which).to_netcdf(path)
+    ds.to_netcdf(path)
     s = summarize_run(path, blocks=10).squeeze()
-    w, w_err = float(s.W), float(s.W_err)
+    w = float(s.W)
     bulk = float(s.rho * s.phi_B * math.pi * s.silo_radius**2 * s.v_S)
-    bulk_err = bulk * math.hypot(float(s.phi_B_err / s.phi_B), float(s.v_S_err / s.v_S))
-    assert 0 < w_err < 0.05 * w and 0 < bulk_err < 0.05 * bulk          # errors that can fail the check
-    # steady flow conserves mass exactly, so the difference is statistical: 3 sigma
-    assert abs(bulk - w) < 3 * math.hypot(w_err, bulk_err), (w, w_err, bulk, bulk_err)
+    assert 0 < float(s.W_err) and 0 < float(s.phi_B_err) and 0 < float(s.v_S_err)
+    # Over a window T the crossed mass and the time integral of the slab flux differ only by
+    # the change of the mass stored below the slab (bounded), so W - rho phi_B pi R_S^2 v_S
+    # is zero up to statistics. Its error comes from paired blocks of the same window (20
+    # blocks of 20-50 ms, longer than the ~10 ms correlation time of the slab velocity), so
+    # that fluctuations common to W and the slab flux cancel instead of being added twice.
+    err = paired_flux_error(ds)
+    assert 0 < err < RESOLVES[which] * w / 3, (err / w, which)     # errors that can fail the check
+    # 3 sigma: a 0.3 % false alarm (0.7 % for Student's t with 19 degrees of freedom)
+    assert abs(bulk - w) < 3 * err, (w, bulk, err)
     if which == "binary":
         np.testing.assert_allclose(s.J.sel(species="fine") + s.J.sel(species="coarse"), s.J.sel(species="all"),
                                    rtol=1e-12)
