@@ -13,7 +13,7 @@ campaign:
 seeds: [1]
 threads_per_simulation: 1
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
-  discharge: {transient_time: 0.05, steady_crossings: 300, max_time: 3.0, clog_time: 0.3}
+  discharge: {transient_time: 0.05, steady_crossings: 600, max_time: 3.0, clog_time: 0.3}
   checkpoint: {interval_wall_s: 60}
 analysis:
   annulus_width_over_r_fine: 1.0

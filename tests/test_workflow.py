@@ -180,6 +180,36 @@ def test_ci_campaign_end_to_end(tmp_path):
         assert name in report, name
 
 
+#: 0.9 g: rigid grains' W scales as sqrt(g) (dimensional analysis), so every W falls by
+#: 1 - sqrt(0.9) = 5.1 %; the analysis keeps the nominal g, so gamma = V_c^2 / (2 g R) falls by 10 %
+LOW_GRAVITY = 0.9 * 9.81
+
+
+def test_ci_campaign_with_a_tenth_less_gravity_fails_the_check_naming_what_moved(tmp_path):
+    """The check can fail: the CI campaign with gravity 0.9 g (W -5.1 %, the physics of a
+    code bug of that size) fails check_constants, naming the mean flow rate over all runs
+    (about -5 %) and gamma; the unchanged campaign passes (test_ci_campaign_end_to_end)."""
+    import xarray as xr
+    import yaml
+    work = _copy(tmp_path)
+    (work / "config/low_gravity.yaml").write_text(f"run: {{gravity: {LOW_GRAVITY}}}\n")
+    res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "config/low_gravity.yaml",
+                          "--", "results/constants/check.txt"], cwd=work, capture_output=True, text=True, timeout=1800)
+    assert res.returncode != 0 and "constants check failed" in res.stderr, res.stderr[-3000:]
+    runs = list((work / "results/runs").rglob("*.nc"))
+    assert len(runs) == 15
+    for path in runs[:2]:                              # the overlay reached the runs
+        assert yaml.safe_load(xr.open_dataset(path).attrs["spec_yaml"])["gravity"] == LOW_GRAVITY
+    lines = (work / "results/logs/check_constants.log").read_text().splitlines()
+    failed = [ln for ln in lines if ln.startswith("FAIL")]
+    pooled = [ln for ln in failed if "mean W / reference - 1 over the 15 runs of all cases" in ln]
+    assert len(pooled) == 1, lines
+    shift = float(pooled[0].split(" = ")[1].split(" %")[0]) / 100
+    assert -0.09 < shift < -0.02, pooled                 # -5.1 % expected, within the seed scatter
+    assert any(ln.startswith("FAIL gamma = ") for ln in failed), failed
+    assert not (work / "results/constants/check.txt").exists()
+
+
 def _fine_fraction_dataset(excess_at, r_f=1e-3, r_c=1.5e-3, R=0.0085, nf=0.5, n=2000):
     """A one-run case dataset whose fine fraction equals nf except +15 % at the annuli
     excess_at (annuli of width r_f; the last one partial)."""

@@ -88,10 +88,11 @@ def check_reference(constants: dict, per_run: pd.DataFrame, reference: dict, k: 
     """Regression checks against a campaign's seed reference (siloflow.reference): lines
     'PASS ...' / 'FAIL ...' for every constant of reference['constants'], every run of
     reference['flow_rates'] (W of each run in per_run, by case, chi_f, R; a run of the
-    reference missing from per_run fails) and, per case, the mean of W / W_mean - 1 over its
-    runs (reference['mean_ratio']); bands mean +- k SD sqrt(1 + 1/n) (reference.band).
+    reference missing from per_run fails) and the mean of W / W_mean - 1 over the runs of each
+    case and over all runs (reference['mean_ratio']); bands mean +- k SD sqrt(1 + 1/n)
+    (reference.band), the flow rates' SD no smaller than their block errors give.
     Constant lines end with the paper's value after PAPER_SEP."""
-    from .reference import band
+    from .reference import ALL_RUNS, band
     out = []
     for r in reference["constants"].itertuples():
         c = constants.get(r.name)
@@ -106,18 +107,20 @@ def check_reference(constants: dict, per_run: pd.DataFrame, reference: dict, k: 
     flows = reference["flow_rates"]
     merged = flows.merge(per_run[["case", "chi_f", "R", "seed", "W"]], on=["case", "chi_f", "R"], how="left")
     for r in merged.itertuples():
-        lo, hi = band(r.W_mean, r.W_sd, r.n_seeds, k)
+        lo, hi = band(r.W_mean, max(r.W_sd, r.W_err_mean), r.n_seeds, k)
         ok = np.isfinite(r.W) and lo <= r.W <= hi
         seed = "" if r.seed != r.seed else f" seed {int(r.seed)}"
         out.append(f"{'PASS' if ok else 'FAIL'} W of case {r.case} chi_f = {r.chi_f:g} R = {r.R:g} m{seed} = "
                    f"{r.W:.4g} kg/s, band [{lo:.4g}, {hi:.4g}] (seeds {r.W_mean:.4g} +- {r.W_sd:.2g} SD, "
                    f"n = {r.n_seeds})" + (" (run missing)" if r.W != r.W else ""))
     for r in reference["mean_ratio"].itertuples():
-        m = merged[(merged.case == r.case) & np.isfinite(merged.W)]
+        m = merged[((merged.case == r.case) | (r.case == ALL_RUNS)) & np.isfinite(merged.W)]
         value = float(np.mean(m.W / m.W_mean - 1)) if len(m) else float("nan")
-        lo, hi = band(r.mean, r.sd, r.n_seeds, k)
+        lo, hi = band(r.mean, max(r.sd, r.sd_floor), r.n_seeds, k)
         ok = np.isfinite(value) and lo <= value <= hi
-        out.append(f"{'PASS' if ok else 'FAIL'} mean W / reference - 1 over the {len(m)} runs of case {r.case} = "
+        which = "all cases" if r.case == ALL_RUNS else f"case {r.case}"
+        out.append(f"{'PASS' if ok else 'FAIL'} mean W / reference - 1 over the {len(m)} runs of {which} = "
                    f"{100 * value:+.2f} %, band [{100 * lo:+.2f}, {100 * hi:+.2f}] % (seeds SD {100 * r.sd:.2f} %, "
+                   f"block errors {100 * r.sd_floor:.2f} %, "
                    f"n = {r.n_seeds})")
     return out

@@ -3,7 +3,8 @@
 From the case datasets of a campaign with seeds s_1..s_n: every constant fitted on each seed
 alone (``seed_constants``), and per constant and per run (case, chi_f, R) the mean and the
 standard deviation over the seeds (``constant_reference``, ``flow_rate_reference``).  A check
-band is mean +- k SD sqrt(1 + 1/n) (``band``): the spread of one new seed around the mean of
+band is mean +- k SD sqrt(1 + 1/n) (``band``; for flow rates SD no smaller than the runs' block
+errors give): the spread of one new seed around the mean of
 n, so that a rerun of the campaign passes and a change of the physics by a few SD fails; the
 paper's value is carried beside, for comparison, never used for the band.
 """
@@ -52,8 +53,9 @@ def constant_reference(per_seed: pd.DataFrame, names) -> pd.DataFrame:
 
 def flow_rate_reference(per_run: pd.DataFrame) -> pd.DataFrame:
     """Per run (case, chi_f, R): W mean and sd [kg/s] over the seeds with a steady flow,
-    n_seeds, and the mean block error W_err of one run.  Raises ValueError naming a run with
-    fewer than three seeds."""
+    n_seeds, and the mean block error W_err of one run (a band uses the larger of sd and
+    W_err_mean: a few seeds can give a small sd by chance).  Raises ValueError naming a run
+    with fewer than three seeds."""
     rows = []
     for (case, chi, R), s in per_run.groupby(["case", "chi_f", "R"], sort=True):
         s = s[np.isfinite(s.W)]
@@ -65,14 +67,49 @@ def flow_rate_reference(per_run: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+#: The mean-ratio row over every run of the campaign (both cases): the most precise of the flow
+#: rate statistics, which catches a change that moves every W by the same fraction.
+ALL_RUNS = "all"
+
+
 def mean_ratio_reference(per_run: pd.DataFrame, flow_ref: pd.DataFrame) -> pd.DataFrame:
-    """Per case: the mean over its runs of W / W_mean - 1 for each seed, and its sd over the
-    seeds (the statistic of check_flow_rates that catches a shift of every run of a case)."""
+    """Per case, and over all runs (case ALL_RUNS): the mean over the runs of W / W_mean - 1
+    for each seed, its sd over the seeds (the statistic of checks.check_reference that
+    catches a shift of every run of a case), and sd_floor, the sd the runs' own block errors
+    alone give it (independent runs): a few seeds can underestimate the sd by chance, the
+    block errors cannot be beaten, so a band uses the larger."""
     merged = per_run.merge(flow_ref, on=["case", "chi_f", "R"])
     merged["ratio"] = merged.W / merged.W_mean - 1
+    groups = [(case, s) for case, s in merged.groupby("case", sort=True)] + [(ALL_RUNS, merged)]
     rows = []
-    for case, s in merged.groupby("case", sort=True):
+    for case, s in groups:
         per_seed = s.groupby("seed").ratio.mean()
+        runs = flow_ref[(flow_ref.case == case) | (case == ALL_RUNS)]
         rows.append(dict(case=case, mean=float(per_seed.mean()), sd=float(per_seed.std(ddof=1)),
+                         sd_floor=float(np.sqrt(np.sum((runs.W_err_mean / runs.W_mean) ** 2)) / len(runs)),
                          n_seeds=len(per_seed)))
+    return pd.DataFrame(rows)
+
+
+def reference_tables(per_seed: pd.DataFrame, per_run: pd.DataFrame, names) -> dict:
+    """{'constants', 'flow_rates', 'mean_ratio'}: the reference of these seeds' constants
+    (``per_seed``, rows of seed_constants) and runs (``per_run``, the fit stage's table)."""
+    flows = flow_rate_reference(per_run)
+    return dict(constants=constant_reference(per_seed, names), flow_rates=flows,
+                mean_ratio=mean_ratio_reference(per_run, flows))
+
+
+def leave_one_out(per_seed: pd.DataFrame, per_run: pd.DataFrame, names, k: float) -> pd.DataFrame:
+    """The bands' false alarms, measured: for each seed, the reference of the other seeds and
+    checks.check_reference of this seed's constants and runs against it.  Rows (seed, n_checks,
+    n_failed, failed: the failing lines' subjects joined by '; ')."""
+    from .checks import check_reference
+    rows = []
+    for seed in sorted(per_seed.seed.unique()):
+        ref = reference_tables(per_seed[per_seed.seed != seed], per_run[per_run.seed != seed], names)
+        own = per_seed[per_seed.seed == seed]
+        constants = {r.name: dict(value=r.value, error=r.error) for r in own.itertuples()}
+        lines = check_reference(constants, per_run[per_run.seed == seed], ref, k)
+        failed = [ln.split(", band")[0].removeprefix("FAIL ") for ln in lines if ln.startswith("FAIL")]
+        rows.append(dict(seed=int(seed), n_checks=len(lines), n_failed=len(failed), failed="; ".join(failed)))
     return pd.DataFrame(rows)

@@ -86,9 +86,13 @@ rule reference:
     input:
         datasets=expand("results/datasets/case_{case}.nc", case=CASES),
     output:
-        tables=[f"results/reference/{t}.csv" for t in REFERENCE_TABLES],
+        constants="results/reference/constants.csv",
+        flow_rates="results/reference/flow_rates.csv",
+        mean_ratio="results/reference/mean_ratio.csv",
+        leave_one_out="results/reference/leave_one_out.csv",
     params:
         constants=REFERENCE["constants"] if REFERENCE else [],
+        band_sd=REFERENCE["band_sd"] if REFERENCE else None,
         seeds=config["seeds"],
         analysis_version=ANALYSIS_VERSION,
     log:

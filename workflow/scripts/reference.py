@@ -1,5 +1,6 @@
 """Snakemake adapter: case datasets over several seeds -> the campaign's regression reference
-(constants, per-run flow rates, per-case mean ratio; siloflow.reference), CSV with provenance."""
+(constants, per-run flow rates, per-case mean ratio; siloflow.reference) and the bands'
+leave-one-out false alarms, CSV with provenance."""
 import datetime
 import logging
 import os
@@ -19,12 +20,12 @@ with logged(snakemake.log[0]) as log:
     datasets = read_datasets(snakemake.input.datasets)
     per_seed = reference.seed_constants(datasets)
     per_run = derive_columns(run_fits(datasets)[0])
-    flows = reference.flow_rate_reference(per_run)
-    tables = {"constants": reference.constant_reference(per_seed, snakemake.params.constants),
-              "flow_rates": flows, "mean_ratio": reference.mean_ratio_reference(per_run, flows)}
+    tables = reference.reference_tables(per_seed, per_run, snakemake.params.constants)
+    tables["leave_one_out"] = reference.leave_one_out(per_seed, per_run, snakemake.params.constants,
+                                                      snakemake.params.band_sd)
     extra = {"machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} CPUs",
              "seeds": list(snakemake.params.seeds),
              "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
-    for path, name in zip(snakemake.output.tables, ("constants", "flow_rates", "mean_ratio")):
-        logging.info("%s\n%s", name, tables[name].to_string())
-        write_csv_atomic(tables[name], path, dict(snakemake.params), extra)
+    for name, table in tables.items():
+        logging.info("%s\n%s", name, table.to_string())
+        write_csv_atomic(table, getattr(snakemake.output, name), dict(snakemake.params), extra)
