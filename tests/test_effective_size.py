@@ -64,6 +64,12 @@ def test_compare_finds_the_definition_the_flow_rates_were_made_with(truth, model
     others = t.drop(index=truth)
     assert (others.rms > 10 * t.rms[truth]).all() and (others.rms > 1e-3).all(), t.rms
     assert (others.rms_err > 0).all() and (t.n_boot > 20).all() and (t.n_runs == 40).all()
+    # the paired difference with the paper's d_e: zero for d_e itself, of the sign of the truth
+    assert t.rms_minus_d43["d43"] == 0 and t.rms_minus_d43_err["d43"] == 0
+    if truth == "d43":
+        assert (others.rms_minus_d43 > 3 * others.rms_minus_d43_err).all(), t
+    else:
+        assert t.rms_minus_d43[truth] < -3 * t.rms_minus_d43_err[truth], t
     if model == "eq8":
         assert t.phi_inf[truth] == pytest.approx(0.6, rel=1e-6) and t.alpha[truth] == pytest.approx(6.0, rel=1e-6)
     else:
@@ -76,6 +82,9 @@ def test_constants_figure_and_bad_input(tmp_path):
     c = constants["eq8_rms_d32"]
     row = table[(table.model == "eq8") & (table.definition == "d32")].iloc[0]
     assert (c["quantity"], c["case"], c["value"], c["error"]) == ("eq8_rms_d32", None, row.rms, row.rms_err)
+    assert constants["eq8_rms_d32_minus_d43"]["value"] == pytest.approx(row.rms - table[
+        (table.model == "eq8") & (table.definition == "d43")].rms.iloc[0])
+    assert "eq8_rms_d43_minus_d43" not in constants
     assert constants["beverloo_k_d43"]["value"] == table[(table.model == "beverloo")
                                                           & (table.definition == "d43")].k.iloc[0]
     fig = es.figure(tmp_path / "es.pdf", table)

@@ -68,7 +68,9 @@ def _deviations(model, s, r_x, g):
 def compare(per_run: pd.DataFrame, radii: dict, n_boot: int = 200, seed: int = 0, g: float = models.G) -> pd.DataFrame:
     """One row per (definition, model): rms relative deviation of W from the fitted master
     curve, its bootstrap error, the fitted parameters with errors, n_runs, n_boot (the
-    resamples whose fit converged).  per_run: the fit stage's table (case, chi_f, R, W, W_err,
+    resamples whose fit converged), and rms_minus_d43 with its paired bootstrap error (the
+    same resamples for every definition: negative where a definition collapses better than
+    the paper's d_e).  per_run: the fit stage's table (case, chi_f, R, W, W_err,
     rho, phi_B); radii: {case: (r_fine, r_coarse)} [m]."""
     runs = per_run[np.isfinite(per_run.W) & (per_run.W_err > 0) & np.isfinite(per_run.phi_B)].reset_index(drop=True)
     if len(runs) < 4:
@@ -78,25 +80,38 @@ def compare(per_run: pd.DataFrame, radii: dict, n_boot: int = 200, seed: int = 0
         raise ValueError(f"no grain radii for case(s) {missing}")
     rng = np.random.default_rng(seed)
     draws = [rng.integers(0, len(runs), len(runs)) for _ in range(n_boot)]
-    rows = []
+    rows, boots = [], {}
     for name in DEFINITIONS:
         r_x = np.array([effective_radius(name, c, *radii[k]) for k, c in zip(runs.case, runs.chi_f)])
         for model in MODELS:
             dev, fit = _deviations(model, runs, r_x, g)
-            boot = []
-            for idx in draws:
+            boot = np.full(n_boot, np.nan)
+            for i, idx in enumerate(draws):
                 try:
                     d, _ = _deviations(model, runs.iloc[idx].reset_index(drop=True), r_x[idx], g)
                 except (ValueError, RuntimeError):
                     continue
-                boot.append(math.sqrt(np.mean(d**2)))
+                boot[i] = math.sqrt(np.mean(d**2))
+            boots[name, model] = boot
+            ok = np.isfinite(boot)
             row = dict(definition=name, model=model, rms=math.sqrt(np.mean(dev**2)),
-                       rms_err=float(np.std(boot, ddof=1)) if len(boot) > 1 else math.nan,
-                       n_runs=len(runs), n_boot=len(boot))
+                       rms_err=float(np.std(boot[ok], ddof=1)) if ok.sum() > 1 else math.nan,
+                       n_runs=len(runs), n_boot=int(ok.sum()))
             for par in fit.names:
                 row[par], row[par + "_err"] = fit.value(par), fit.error(par)
             rows.append(row)
-    return pd.DataFrame(rows)
+    table = pd.DataFrame(rows)
+    # paired against the paper's d_e: the same resamples for every definition, so that the
+    # scatter common to all of them (the runs drawn) cancels in the difference
+    ref = table.set_index(["definition", "model"]).rms
+    table["rms_minus_d43"] = [r.rms - ref["d43", r.model] for r in table.itertuples()]
+    diff_err = []
+    for r in table.itertuples():
+        d = boots[r.definition, r.model] - boots["d43", r.model]
+        d = d[np.isfinite(d)]
+        diff_err.append(float(np.std(d, ddof=1)) if d.size > 1 else math.nan)
+    table["rms_minus_d43_err"] = diff_err
+    return table
 
 
 def to_constants(table: pd.DataFrame) -> dict:
@@ -109,6 +124,10 @@ def to_constants(table: pd.DataFrame) -> dict:
         what = "Eq. 8 (Omega phi_c against R / r_x)" if r.model == "eq8" else "Beverloo (Eq. 3, d = 2 r_x)"
         out.put(f"{r.model}_rms_{r.definition}", r.rms, r.rms_err, r.n_runs, "1",
                 f"rms relative deviation of W from {what} with r_x the {label} (bootstrap error, {r.n_boot} resamples)")
+        if r.definition != "d43":
+            out.put(f"{r.model}_rms_{r.definition}_minus_d43", r.rms_minus_d43, r.rms_minus_d43_err, r.n_runs, "1",
+                    f"rms deviation from {what} with r_x the {label} minus that with the paper's d_e "
+                    "(paired bootstrap error; negative: a better collapse)")
         for par in (("phi_inf", "alpha") if r.model == "eq8" else ("C", "k")):
             out.put(f"{r.model}_{par}_{r.definition}", getattr(r, par), getattr(r, par + "_err"), r.n_runs, "1",
                     f"{par} of {what} with r_x the {label}")
@@ -119,22 +138,22 @@ def to_constants(table: pd.DataFrame) -> dict:
 @_figure_function
 def figure(table: pd.DataFrame):
     """The comparison: per model (Eq. 8, Beverloo) a panel of the rms deviation of W from the
-    fitted master curve for each definition, with bootstrap errors, and the paper's d_e as a
-    dashed line; figure(path, table) writes PDF and PNG (siloflow.figures conventions)."""
+    fitted master curve for each definition minus that with the paper's d_e (paired bootstrap
+    errors; below zero: a better collapse), the rms of d_e itself in the title;
+    figure(path, table) writes PDF and PNG (siloflow.figures conventions)."""
     fig = _new_figure(11.0, 4.8)
     names = list(DEFINITIONS)
     x = np.arange(len(names))
     for i, (ax, model) in enumerate(zip(fig.subplots(1, len(MODELS)), MODELS)):
         t = table[table.model == model].set_index("definition").reindex(names)
-        ax.errorbar(x, 100 * t.rms.values, 100 * np.nan_to_num(t.rms_err.values), ls="none", marker="o",
-                    color="k", markersize=7)
-        ax.axhline(100 * t.loc["d43"].rms, color="0.5", ls="--", lw=1.2, label=r"paper's $d_e$ ($d_{43}$)")
+        ax.errorbar(x, 100 * t.rms_minus_d43.values, 100 * np.nan_to_num(t.rms_minus_d43_err.values), ls="none",
+                    marker="o", color="k", markersize=7)
+        ax.axhline(0.0, color="0.5", ls="--", lw=1.2, label=rf"paper's $d_e$ ($d_{{43}}$): rms {100 * t.rms['d43']:.1f} %")
         ax.set_xticks(x, names)
         ax.set_xlabel("effective size (siloflow.effective_size.DEFINITIONS)")
-        ax.set_ylabel("rms deviation of $W$ from the fit [%]")
-        ax.set_ylim(bottom=0)
+        ax.set_ylabel(r"rms deviation of $W$ from the fit $-$ that with $d_e$ [%]")
         what = "Eq. 8 (Fig. 8)" if model == "eq8" else "Beverloo, Eq. 3 (Fig. 4)"
         ax.set_title(f"({'ab'[i]}) {what}: smallest {names[int(np.nanargmin(t.rms.values))]}")
-        ax.legend(loc="lower right")
+        ax.legend(loc="best")
     fig.suptitle(f"Effective size of a mixture: which collapses the flow rates, {SIM}")
     return fig
