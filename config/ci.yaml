@@ -22,24 +22,20 @@ engine:
   impact_speed: 0.5
   impact_dt_fraction: 0.02  # time step / contact time of the contact-property impacts only
 checks:                       # claims: inherited from config/config.yaml
-  # To be replaced by checks.reference (README: Regression reference of the CI campaign) once
-  # the reference of this campaign over five seeds is built: issue 12.
-  # Bands sized on the CI campaign over three seeds (1, 2, 3; 2026-12-12): the mean of the
-  # three +- 4 x the larger of their standard deviation and the typical stated error, stretched
-  # to include the paper's value (the CI silos, 1.2-2.8 R wide with fills of 1-2 silo radii,
-  # give Omega phi_c about 35 % below the paper's Eq. 7: phi_inf 0.41 +- 0.04 over seeds).
-  # Seed spread: a 0.541 +- 0.001, gamma 0.881 +- 0.004, phi_inf 0.413 +- 0.039, alpha
-  # 5.7 +- 1.1, C 0.458 +- 0.023, k 1.16 +- 0.12, Eq. 8 rms 0.089 +- 0.016, bulk check rms
-  # 0.058 +- 0.034.  The default campaign's values (README) fall inside with smaller errors.
-  bands:
-    velocity_exponent: [0.44, 0.64]   # paper 0.5; profiles of 6-18 annuli
-    gamma: [0.79, 0.97]               # V_c = sqrt(2 g gamma R)
-    phi_inf: [0.25, 0.64]             # paper 0.638
-    alpha: [1.3, 10.2]                # paper 8.524
-    beverloo_C: [0.36, 0.55]          # Beverloo C with d = d_e (0.58 is the textbook value)
-    beverloo_k: [0.67, 1.65]          # textbook 1.5
-    eq8_rms_deviation: [0.0, 0.155]   # the collapse of Fig. 8
-    bulk_check_rms: [0.0, 0.20]       # W = rho phi_B pi R_S^2 v_S
+  # Regression reference (README: Regression reference of the CI campaign): this campaign
+  # over seeds 1-8 (config/ci_reference_seeds.yaml), reduced by the rule 'reference'; every
+  # constant listed, every run's W and each case's (and all runs') mean W / reference - 1 must
+  # lie within band_sd standard deviations (x sqrt(1 + 1/n)) of the seeds' mean.  CI runs
+  # seed 1 (checked against seeds 2-8 alone it passes too: reference/ci_seeds/README.md).
+  # The paper's values are reported beside the constants (check.txt), never used for a band.
+  reference:
+    dir: reference/ci_seeds
+    band_sd: 4
+    # Not phi_inf and alpha: fitted on R' = 4.3-8.5, below the saturation, they are 99 %
+    # correlated and scatter over seeds by 10 % and 19 % with outliers (leaving seed 8 out, it
+    # fails both at 4 SD); their combination, the flow rate, is checked through W itself.
+    constants: [velocity_exponent, gamma, Omega, beverloo_C, beverloo_k, phi_B_mean, eq8_rms_deviation,
+                bulk_check_rms, W_ratio_fine_over_coarse_A]
 resources:
   simulate_runtime_min: 30
   simulate_mem_mb: 2000
