@@ -18,7 +18,8 @@ GLASS = dict(r_fine=1.0e-3, r_coarse=1.5e-3, density=2400.0, chi_f=0.5)
 def _constants(corr=0.0, corr_bev=0.0):
     c = {"phi_inf": (0.45, 0.01), "alpha": (5.5, 0.3), "phi_inf_alpha_correlation": (corr, math.nan),
          "R_prime_min": (4.0, math.nan), "R_prime_max": (12.0, math.nan), "beverloo_C": (0.46, 0.02),
-         "beverloo_k": (1.2, 0.1), "beverloo_C_k_correlation": (corr_bev, math.nan), "phi_B_mean": (0.58, 0.005)}
+         "beverloo_k": (1.2, 0.1), "beverloo_C_k_correlation": (corr_bev, math.nan), "phi_B_mean": (0.58, 0.005),
+         "eq8_rms_deviation": (0.08, math.nan)}
     return {k: {"value": v, "error": e} for k, (v, e) in c.items()}
 
 
@@ -119,6 +120,7 @@ def test_cli_predicts_from_a_results_folder_and_fails_clearly(tmp_path):
     assert res.returncode == 0 and res.stderr == "", res.stderr
     lines = res.stdout.splitlines()
     assert lines[0].startswith("W (Eq. 8, constants of ") and " +- " in lines[0] and "R' = R / r_e = 8" in lines[0]
+    assert lines[0].endswith("; the fitted runs scatter about the curve by 8.0 % rms"), lines[0]
     assert lines[1].startswith("W (Beverloo (Eq. 3), constants of ")
     res = _cli(*mix, "--orifice-radius", "0.03", "--results", str(tmp_path), "--json")
     doc = json.loads(res.stdout)
@@ -126,7 +128,7 @@ def test_cli_predicts_from_a_results_folder_and_fails_clearly(tmp_path):
     assert doc["predictions"][0]["W"] == pytest.approx(_eq8(0.45, 5.5, R=0.03), rel=1e-12)
     assert "siloflow: warning: eq8: R' = R / r_e = 24 lies outside the range 4-12" in res.stderr
     paper = _cli(*mix, "--orifice-radius", "0.01", "--paper")
-    assert paper.returncode == 0 and "(no error: the paper states no errors)" in paper.stdout
+    assert paper.returncode == 0 and "kg/s (no error: the paper states no errors)" in paper.stdout
     for bad, text in ((["--orifice-radius", "0.01", "--results", str(tmp_path / "nowhere")], "not found"),
                       (["--orifice-radius", "0.0001", "--paper"], "must be larger than r_fine")):
         res = _cli(*mix, *bad)

@@ -88,7 +88,9 @@ def _range_warning(R_prime, low, high, what) -> list:
 def predict_eq8(r_fine, r_coarse, density, chi_f, orifice_radius, constants=None, where="the paper",
                 g=models.G) -> dict:
     """W of Eq. 8 with phi_inf, alpha from ``constants`` (None: the paper's).  Returns a dict:
-    W, W_err [kg/s] (NaN for the paper's), R_prime, r_e, phi_inf, alpha, warnings (list)."""
+    W, W_err [kg/s] (the error of the fitted curve; NaN for the paper's), R_prime, r_e,
+    phi_inf, alpha, run_scatter (the rms relative deviation of the fitted runs from the curve,
+    eq8_rms_deviation: how far one run falls from it; NaN for the paper's), warnings (list)."""
     r_e = check_mixture(r_fine, r_coarse, density, chi_f, orifice_radius)
     x = orifice_radius / r_e
     if constants is None:
@@ -102,8 +104,9 @@ def predict_eq8(r_fine, r_coarse, density, chi_f, orifice_radius, constants=None
     W = float(models.flow_rate_eq8(x, density, r_e, p, a, g))
     c_prime = float(models.c_prime(density, r_e, 1.0, g))
     grad = (W / p, -c_prime * p * x**2.5 * math.exp(-x / a) * x / a**2)
+    scatter = math.nan if constants is None else _get(constants, "eq8_rms_deviation", where)[0]
     return dict(model="eq8", W=W, W_err=_propagate(grad, (pe, ae), corr), R_prime=x, r_e=r_e,
-                phi_inf=p, alpha=a, warnings=_range_warning(x, *rng, what),
+                phi_inf=p, alpha=a, run_scatter=scatter, warnings=_range_warning(x, *rng, what),
                 error_note="the paper states no errors" if constants is None else "the constants have no errors")
 
 
@@ -137,5 +140,8 @@ def predict_beverloo(r_fine, r_coarse, density, chi_f, orifice_radius, constants
 def format_prediction(p: dict, where: str) -> str:
     """One line: 'W (model, constants of where) = value +- error kg/s at R' = ...'."""
     name = {"eq8": "Eq. 8", "beverloo": "Beverloo (Eq. 3)"}[p["model"]]
-    err = f" +- {p['W_err']:.3g}" if np.isfinite(p["W_err"]) else f" (no error: {p['error_note']})"
-    return f"W ({name}, constants of {where}) = {p['W']:.4g}{err} kg/s at R' = R / r_e = {p['R_prime']:.4g}"
+    err = f" +- {p['W_err']:.3g} kg/s" if np.isfinite(p["W_err"]) else f" kg/s (no error: {p['error_note']})"
+    scatter = p.get("run_scatter", math.nan)
+    runs = (f"; the fitted runs scatter about the curve by {100 * scatter:.1f} % rms"
+            if np.isfinite(scatter) else "")
+    return f"W ({name}, constants of {where}) = {p['W']:.4g}{err} at R' = R / r_e = {p['R_prime']:.4g}{runs}"
