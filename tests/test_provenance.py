@@ -25,3 +25,12 @@ def test_git_revision_ignores_an_enclosing_checkout(tmp_path):
     assert git_revision(module) == git(tmp_path, "rev-parse", "HEAD")
     module.write_text("changed")
     assert git_revision(module).endswith("-dirty")
+
+
+def test_provenance_names_the_revision_read_at_import(monkeypatch):
+    """A file written hours into a run names the code the process imported, not the checkout
+    of that moment: provenance() reports REVISION_AT_IMPORT, never a fresh git call."""
+    from silodem import provenance as prov
+    monkeypatch.setattr(prov, "REVISION_AT_IMPORT", "0123abc-at-import")
+    monkeypatch.setattr(prov, "git_revision", lambda *a: "fresh-call")
+    assert prov.provenance()["git_revision"] == "0123abc-at-import"

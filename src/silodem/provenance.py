@@ -39,11 +39,17 @@ def git_revision(path=None) -> str:
         return "unknown"
 
 
+#: The revision of the code this process imported, read once at import: a file that a long
+#: run writes hours later names the code that ran, not the checkout of that moment.
+REVISION_AT_IMPORT = git_revision()
+
+
 def provenance(config=None) -> dict:
-    """What produced a result: config, silodem and results versions, numba, numpy, git."""
+    """What produced a result: config, silodem and results versions, numba, numpy, git
+    (REVISION_AT_IMPORT)."""
     from . import RESULTS_VERSION, __version__
     return {"silodem_version": __version__, "results_version": RESULTS_VERSION,
-            "git_revision": git_revision(), "numba_version": numba.__version__,
+            "git_revision": REVISION_AT_IMPORT, "numba_version": numba.__version__,
             "numpy_version": np.__version__, "python_version": platform.python_version(),
             "config": json.dumps(config or {}, sort_keys=True, default=str)}
 
