@@ -41,7 +41,7 @@ def steady_overlaps(path) -> dict:
         steady &= run.n_contacts.values > 0
         mean = float(np.mean(run.overlap_mean.values[steady])) if steady.any() else math.nan
         big = float(np.max(run.overlap_max.values[steady])) if steady.any() else math.nan
-    r_f = float(yaml.safe_load(a["spec_yaml"])["r_fine"])
+    r_f = float(a["r_fine_m"])
     return {"overlap_mean_m": mean, "overlap_max_m": big, "overlap_max_over_r_fine": big / r_f}
 
 
@@ -74,9 +74,9 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
         with xr.open_dataset(r["path"]) as ds:
             a = dict(ds.attrs)
             t, down = ds.crossing_time.values, ds.direction.values < 0
-        spec = yaml.safe_load(a["spec_yaml"])
-        row = dict(name=r["name"], group=r["group"], point=r["point"], case=spec["case"], chi_f=float(r["chi_f"]),
-                   seed=int(r["seed"]), R=float(spec["orifice_radius"]), silo_radius=float(spec["silo_radius"]),
+        spec = yaml.safe_load(a["spec_yaml"])     # for k_n and the fill's insertion fraction only
+        row = dict(name=r["name"], group=r["group"], point=r["point"], case=a["case"], chi_f=float(r["chi_f"]),
+                   seed=int(r["seed"]), R=float(a["orifice_radius_m"]), silo_radius=float(a["silo_radius_m"]),
                    fill_height=float(a["fill_height_m"]), kn=float(spec["contact"]["kn"]),
                    r_e=q["meta"]["r_e"], R_prime=q["meta"]["R_prime"], rho=q["meta"]["rho"],
                    n_particles=int(a["n_particles"]), status=a["status"],

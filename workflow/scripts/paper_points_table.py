@@ -1,10 +1,9 @@
 """Snakemake adapter: the paper-points runs -> per-run table, comparison with the paper (CSV)
 and one outlet-profile dataset per group (netCDF)."""
 from silodem.cli import logged
-from silodem.provenance import provenance, write_csv_atomic
+from silodem.provenance import provenance, write_csv_atomic, write_netcdf_atomic
 from siloflow import paper_points
 from siloflow.datasets import case_dataset
-from siloflow.io import write_netcdf
 
 with logged(snakemake.log[0]) as log:
     cfg = snakemake.params.config
@@ -20,4 +19,4 @@ with logged(snakemake.log[0]) as log:
         ds = case_dataset([r["path"] for r in runs if r["group"] == group], group,
                           a["annulus_width_over_r_fine"], a["blocks"])
         ds.attrs.update({f"analysis_{k}": str(v) for k, v in provenance(cfg).items()})
-        write_netcdf(ds, out)
+        write_netcdf_atomic(ds, out)
