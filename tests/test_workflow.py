@@ -188,7 +188,8 @@ LOW_GRAVITY = 0.9 * 9.81
 def test_ci_campaign_with_a_tenth_less_gravity_fails_the_check_naming_what_moved(tmp_path):
     """The check can fail: the CI campaign with gravity 0.9 g (W -5.1 %, the physics of a
     code bug of that size) fails check_constants, naming the mean flow rate over all runs
-    (about -5 %) and gamma; the unchanged campaign passes (test_ci_campaign_end_to_end)."""
+    (-6.3 % measured) and gamma (-9.6 %); the unchanged campaign passes
+    (test_ci_campaign_end_to_end)."""
     import xarray as xr
     import yaml
     work = _copy(tmp_path)
@@ -201,7 +202,7 @@ def test_ci_campaign_with_a_tenth_less_gravity_fails_the_check_naming_what_moved
     for path in runs[:2]:                              # the overlay reached the runs
         assert yaml.safe_load(xr.open_dataset(path).attrs["spec_yaml"])["gravity"] == LOW_GRAVITY
     lines = (work / "results/logs/check_constants.log").read_text().splitlines()
-    failed = [ln for ln in lines if ln.startswith("FAIL")]
+    failed = sorted(set(ln for ln in lines if ln.startswith("FAIL")))      # the log repeats them in the error
     pooled = [ln for ln in failed if "mean W / reference - 1 over the 15 runs of all cases" in ln]
     assert len(pooled) == 1, lines
     shift = float(pooled[0].split(" = ")[1].split(" %")[0]) / 100
