@@ -248,7 +248,11 @@ def test_shared_fill_and_snapshot(tmp_path):
     np.testing.assert_array_equal(atoms.arrays["grain_species"], f.species)
 
 
-PAIRED_BLOCKS = 20
+# 10 blocks of about 0.1 s (mono): the mass stored below the slab fluctuates on short times and
+# only its bounded change enters the whole window, so short blocks overstate the error of the
+# difference (the mono run of MONO: 1.6 % with 20 blocks, 1.2 % with 10, 0.5 % with 5, while
+# the window's difference is +0.25 %); 10 keep 9 degrees of freedom for the error
+PAIRED_BLOCKS = 10
 
 
 def paired_flux_error(ds, blocks=PAIRED_BLOCKS):
@@ -293,12 +297,14 @@ def test_flow_rate_equals_the_bulk_slab_flux(which, request, tmp_path):
     assert 0 < float(s.W_err) and 0 < float(s.phi_B_err) and 0 < float(s.v_S_err)
     # Over a window T the crossed mass and the time integral of the slab flux differ only by
     # the change of the mass stored below the slab (bounded), so W - rho phi_B pi R_S^2 v_S
-    # is zero up to statistics. Its error comes from paired blocks of the same window (20
-    # blocks of 20-50 ms, longer than the ~10 ms correlation time of the slab velocity), so
-    # that fluctuations common to W and the slab flux cancel instead of being added twice.
+    # is zero up to statistics. Its error comes from paired blocks of the same window
+    # (PAIRED_BLOCKS, each much longer than the ~10 ms correlation time of the slab velocity),
+    # so that fluctuations common to W and the slab flux cancel instead of being added twice.
+    # Seen to fail: phi of the slab probe computed with 0.97 R_S (phi_B +6.3 %) gives a
+    # difference of -6.0 % at 4.8 errors on the mono run.
     err = paired_flux_error(ds)
     assert 0 < err < RESOLVES[which] * w / 3, (err / w, which)     # errors that can fail the check
-    # 3 sigma: a 0.3 % false alarm (0.7 % for Student's t with 19 degrees of freedom)
+    # 3 sigma: a 1.5 % false alarm for Student's t with 9 degrees of freedom
     assert abs(bulk - w) < 3 * err, (w, bulk, err)
     if which == "binary":
         np.testing.assert_allclose(s.J.sel(species="fine") + s.J.sel(species="coarse"), s.J.sel(species="all"),
