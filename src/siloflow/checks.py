@@ -112,7 +112,7 @@ def check_reference(constants: dict, per_run: pd.DataFrame, reference: dict, k: 
         seed = "" if r.seed != r.seed else f" seed {int(r.seed)}"
         out.append(f"{'PASS' if ok else 'FAIL'} W of case {r.case} chi_f = {r.chi_f:g} R = {r.R:g} m{seed} = "
                    f"{r.W:.4g} kg/s, band [{lo:.4g}, {hi:.4g}] (seeds {r.W_mean:.4g} +- {r.W_sd:.2g} SD, "
-                   f"n = {r.n_seeds})" + (" (run missing)" if r.W != r.W else ""))
+                   f"block error {r.W_err_mean:.2g}, n = {r.n_seeds})" + (" (run missing)" if r.W != r.W else ""))
     for r in reference["mean_ratio"].itertuples():
         m = merged[((merged.case == r.case) | (r.case == ALL_RUNS)) & np.isfinite(merged.W)]
         value = float(np.mean(m.W / m.W_mean - 1)) if len(m) else float("nan")

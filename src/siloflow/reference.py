@@ -4,9 +4,9 @@ From the case datasets of a campaign with seeds s_1..s_n: every constant fitted 
 alone (``seed_constants``), and per constant and per run (case, chi_f, R) the mean and the
 standard deviation over the seeds (``constant_reference``, ``flow_rate_reference``).  A check
 band is mean +- k SD sqrt(1 + 1/n) (``band``; for flow rates SD no smaller than the runs' block
-errors give): the spread of one new seed around the mean of
-n, so that a rerun of the campaign passes and a change of the physics by a few SD fails; the
-paper's value is carried beside, for comparison, never used for the band.
+errors give): the spread of one new seed around the mean of n, so that a rerun of the
+campaign passes and a change of the physics by a few SD fails; the paper's value is carried
+beside, for comparison, never used for the band.
 """
 from __future__ import annotations
 
