@@ -142,8 +142,11 @@ def test_checker_script_exits_non_zero_naming_the_constant(tmp_path):
 
 def test_ci_campaign_end_to_end(tmp_path):
     """The CI campaign on a fresh copy: every rule runs, every figure and constant is
-    produced (the paper points' comparison included), the constants check passes; then '-R fit' refits without resimulating and a
-    deleted figure is rebuilt alone."""
+    produced (the paper points' comparison included), the constants check against the seed
+    reference passes; then '-R fit' refits without resimulating, a deleted figure is rebuilt
+    alone, and the effective-size target builds from the same runs."""
+    import numpy as np
+    import pandas as pd
     work = tmp_path / "wf"
     shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
     res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml"], cwd=work,
@@ -153,7 +156,8 @@ def test_ci_campaign_end_to_end(tmp_path):
         assert (work / "results/figures" / f"{name}.pdf").stat().st_size > 1000
         assert (work / "results/figures" / f"{name}.png").stat().st_size > 1000
     check = (work / "results/constants/check.txt").read_text()
-    assert "FAIL" not in check and check.count("PASS") >= 8
+    assert "FAIL" not in check and check.count("PASS") >= 3 + 27     # the claims, the reference's checks
+    assert "PASS mean W / reference - 1 over the 15 runs of all cases" in check
     # the paper's ten simulations (reference/paper_points/), compared point by point
     comparison = (work / "results/constants/paper_points.csv").read_text()
     assert "W_over_eq8" in comparison and "W_ratio_fine_over_coarse" in comparison
@@ -174,6 +178,14 @@ def test_ci_campaign_end_to_end(tmp_path):
     res = subprocess.run(["snakemake", "--configfile", "config/ci.yaml", "--report", "report.html"], cwd=work,
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr[-3000:]
+    # the effective-size comparison, its own target, from the same runs
+    res = subprocess.run(["snakemake", "effective_size", "--cores", "2", "--configfile", "config/ci.yaml"], cwd=work,
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    table = pd.read_csv(work / "results/effective_size/effective_size.csv", comment="#")
+    assert len(table) == 10 and (table.n_runs == 15).all() and np.isfinite(table.rms).all()
+    assert (work / "results/figures/effective_size.pdf").stat().st_size > 1000
+    assert [p.stat().st_mtime_ns for p in runs] == stamps
     report = (work / "report.html").read_text(errors="replace")
     assert len(report) > 100_000
     for name in ("fig2", "fig7", "fig8", "constants"):
