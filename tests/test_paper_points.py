@@ -3,8 +3,6 @@ the campaign config and its run table (silodem.campaign.paper_points_table), the
 target on a tiny config end to end, and the shipped reduction (reference/paper_points/)."""
 import copy
 import math
-import pathlib
-import shutil
 import subprocess
 
 import numpy as np
@@ -16,8 +14,8 @@ import yaml
 from silodem.campaign import paper_points_table
 from silodem.silo import steady_window_start
 from silodem.spec import SpecError, load_spec
+from workflow_copy import ROOT, copy_checkout, dry_run_jobs
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
 CONFIG = yaml.safe_load((ROOT / "config/paper_points.yaml").read_text())
 TINY = yaml.safe_load((ROOT / "config/paper_points_ci.yaml").read_text())
 
@@ -151,15 +149,10 @@ def test_paper_points_table_names_bad_entries():
 
 
 def test_dry_run_plans_the_ten_points(tmp_path):
-    work = tmp_path / "wf"
-    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
-    res = subprocess.run(["snakemake", "-n", "--cores", "2", "paper_points"], cwd=work, capture_output=True,
-                         text=True, timeout=300)
-    assert res.returncode == 0, res.stderr + res.stdout
+    stats = dry_run_jobs(copy_checkout(tmp_path), "paper_points")
     n = len(paper_points_table(CONFIG))
-    stats = {line.split()[0]: line.split()[1] for line in res.stdout.splitlines() if line.startswith("paper_points")}
-    assert int(stats["paper_points_run"]) == n and int(stats["paper_points_fill"]) == n
-    assert int(stats["paper_points_table"]) == 1
+    assert stats["paper_points_run"] == n and stats["paper_points_fill"] == n
+    assert stats["paper_points_table"] == 1
 
 
 def test_tiny_campaign_end_to_end(tmp_path):
@@ -173,8 +166,7 @@ def test_tiny_campaign_end_to_end(tmp_path):
     from siloflow import figures
     from siloflow.paper_points import read_reference
 
-    work = tmp_path / "wf"
-    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    work = copy_checkout(tmp_path)
     cmd = ["snakemake", "--cores", "2", "paper_points", "--config", "paper_points_config=config/paper_points_ci.yaml"]
     res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1200)
     assert res.returncode == 0, res.stderr[-4000:]

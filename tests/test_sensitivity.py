@@ -3,8 +3,6 @@ target on a tiny config end to end, and the per-level analysis (siloflow.sensiti
 import copy
 import json
 import math
-import pathlib
-import shutil
 import subprocess
 
 import numpy as np
@@ -15,8 +13,8 @@ import yaml
 from silodem.campaign import sensitivity_table
 from silodem.spec import load_spec
 from silodem.summary import flow_rate
+from workflow_copy import ROOT, copy_checkout, dry_run_jobs
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
 TINY = yaml.safe_load((ROOT / "config/sensitivity_ci.yaml").read_text())
 
 
@@ -63,14 +61,9 @@ def test_sensitivity_table_shares_fills_and_names_bad_levels():
 
 
 def test_dry_run_plans_the_shipped_study(tmp_path):
-    work = tmp_path / "wf"
-    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
-    res = subprocess.run(["snakemake", "-n", "--cores", "2", "sensitivity"], cwd=work, capture_output=True,
-                         text=True, timeout=300)
-    assert res.returncode == 0, res.stderr + res.stdout
+    stats = dry_run_jobs(copy_checkout(tmp_path), "sensitivity")
     n_runs = len(sensitivity_table(yaml.safe_load((ROOT / "config/sensitivity.yaml").read_text())))
-    stats = {line.split()[0]: line.split()[1] for line in res.stdout.splitlines() if line.startswith("sensitivity")}
-    assert int(stats["sensitivity_run"]) == n_runs and int(stats["sensitivity_fill"]) == n_runs - 2
+    assert stats["sensitivity_run"] == n_runs and stats["sensitivity_fill"] == n_runs - 2
 
 
 def test_tiny_study_end_to_end(tmp_path):
@@ -78,8 +71,7 @@ def test_tiny_study_end_to_end(tmp_path):
     tables and figure are made; per-run W equals the run file's own flow rate; the base's
     relative change is 0 and every level's is its seed mean over the base's minus 1; the CSV
     carries provenance; rebuilding the table does not rerun a simulation."""
-    work = tmp_path / "wf"
-    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    work = copy_checkout(tmp_path)
     cmd = ["snakemake", "--cores", "2", "sensitivity", "--config", "sensitivity_config=config/sensitivity_ci.yaml"]
     res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1500)
     assert res.returncode == 0, res.stderr[-5000:]

@@ -22,8 +22,8 @@ import subprocess
 import time
 
 import pytest
+from workflow_copy import copy_checkout
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
 DAEMONS = ("munged", "slurmctld", "slurmd")
 CLIENTS = ("sbatch", "squeue", "sinfo", "scontrol", "scancel", "srun")
 # The CI campaign's cheapest chain (fills and runs of case B take a few seconds each).
@@ -218,8 +218,7 @@ def slurm_cluster(tmp_path_factory):
 
 def test_profile_dry_run(tmp_path):
     """The SLURM profile parses and plans jobs with the rules' resources (no cluster needed)."""
-    work = tmp_path / "wf"
-    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    work = copy_checkout(tmp_path)
     res = subprocess.run(["snakemake", *TARGETS, "-n", "--workflow-profile", "workflow/profiles/slurm",
                           "--configfile", "config/ci.yaml"], cwd=work, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr + res.stdout
@@ -237,8 +236,7 @@ def test_workflow_runs_through_slurm(slurm_cluster, tmp_path):
     import pandas as pd
     import xarray as xr
 
-    work = tmp_path / "wf"
-    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    work = copy_checkout(tmp_path)
     cmd = ["snakemake", *TARGETS,
            "--workflow-profile", "workflow/profiles/slurm", "--configfile", "config/ci.yaml",
            "--jobs", "2", "--retries", "0", "--latency-wait", "5",

@@ -1,12 +1,9 @@
 """The Snakemake workflow: the default and CI configs plan every rule; bad configs fail with
 the offending key named."""
-import pathlib
-import shutil
 import subprocess
 
 import pytest
-
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+from workflow_copy import ROOT, copy_checkout
 
 
 def snakemake(*args, cwd=ROOT):
@@ -16,8 +13,7 @@ def snakemake(*args, cwd=ROOT):
 @pytest.mark.parametrize("config", ["config/config.yaml", "config/ci.yaml", "config/paper.yaml"])
 def test_dry_run_plans_every_rule(config, tmp_path):
     """A dry run of a fresh copy plans fills, simulations, datasets, fits and every figure."""
-    work = tmp_path / "wf"
-    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    work = copy_checkout(tmp_path)
     res = snakemake("-n", "--cores", "2", "--configfile", config, cwd=work)
     assert res.returncode == 0, res.stderr + res.stdout
     for rule in ("fill", "simulate", "aggregate", "fit", "contact_properties",
@@ -147,8 +143,7 @@ def test_ci_campaign_end_to_end(tmp_path):
     alone, and the effective-size target builds from the same runs."""
     import numpy as np
     import pandas as pd
-    work = tmp_path / "wf"
-    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
+    work = copy_checkout(tmp_path)
     res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml"], cwd=work,
                          capture_output=True, text=True, timeout=1800)
     assert res.returncode == 0, res.stderr[-5000:]
@@ -204,7 +199,7 @@ def test_ci_campaign_with_a_tenth_less_gravity_fails_the_check_naming_what_moved
     (test_ci_campaign_end_to_end)."""
     import xarray as xr
     import yaml
-    work = _copy(tmp_path)
+    work = copy_checkout(tmp_path)
     (work / "config/low_gravity.yaml").write_text(f"run: {{gravity: {LOW_GRAVITY}}}\n")
     res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "config/low_gravity.yaml",
                           "--", "results/constants/check.txt"], cwd=work, capture_output=True, text=True, timeout=1800)
@@ -261,12 +256,6 @@ def test_fine_fraction_claim_ignores_the_rim_band_only():
     assert other[0].startswith("PASS fine fraction") and "B inside 13.4" in other[0], other
 
 
-def _copy(tmp_path):
-    work = tmp_path / "wf"
-    shutil.copytree(ROOT, work, ignore=shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__"))
-    return work
-
-
 @pytest.mark.parametrize("edit, pattern", [
     (lambda c: c["run"]["discharge"].update(steady_crosings=300),
      "the run spec of case=A chi_f=0 R=0.0065 seed=1 is invalid: unknown key 'discharge.steady_crosings'"),
@@ -278,7 +267,7 @@ def test_run_specs_are_checked_when_the_workflow_is_planned(tmp_path, edit, patt
     """A typo inside 'run:' or an orifice as wide as the silo fails 'snakemake -n' (and a real
     run before any job, so no fill runs first), naming the run and the key."""
     import yaml
-    work = _copy(tmp_path)
+    work = copy_checkout(tmp_path)
     config = yaml.safe_load((work / "config/ci.yaml").read_text())
     edit(config)
     (work / "bad.yaml").write_text(yaml.safe_dump(config))
@@ -309,7 +298,7 @@ def test_job_errors_land_in_their_log(tmp_path):
     """A job that fails at run time (here a fill that cannot settle within fill.max_time) has
     its error in its log file, which was left empty before."""
     import yaml
-    work = _copy(tmp_path)
+    work = copy_checkout(tmp_path)
     config = yaml.safe_load((work / "config/ci.yaml").read_text())
     config["run"]["fill"] = {"max_time": 0.001}
     (work / "bad.yaml").write_text(yaml.safe_dump(config))
@@ -327,7 +316,7 @@ def test_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
     import signal
     import time
     import yaml
-    work = _copy(tmp_path)
+    work = copy_checkout(tmp_path)
     config = yaml.safe_load((work / "config/ci.yaml").read_text())
     config["campaign"]["A"] = {"silo_radius": 0.012, "fill_height": 0.015, "chi_f": [1.0],
                                "orifice_radius": [0.0045, 0.005]}

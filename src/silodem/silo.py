@@ -4,9 +4,9 @@ Protocol (stated rules, all in the spec):
 * Fill: fine and coarse grains, pre-mixed in random order, are placed at random without overlap
   in the silo closed by a lid (a plate without a hole) at a loose volume fraction
   (``fill.insert_packing_fraction``; where random sequential addition jams before placing
-  every grain, at a 5 % lower one, repeatedly, recorded with the fill), then settle under gravity until the mean kinetic energy per
-  grain is below ``fill.ke_threshold`` x m g r (mean grain) and the free-fall time from the top
-  of the insertion volume has passed.  While filling, speeds are capped at
+  every grain, at a 5 % lower one, repeatedly, recorded with the fill), then settle under
+  gravity until the mean kinetic energy per grain is below ``fill.ke_threshold`` x m g r
+  (mean grain) and the free-fall time from the top of the insertion volume has passed.  While filling, speeds are capped at
   v_cap = ``fill.max_impact_overlap`` x r_f / sqrt(m_heavy / k_n), so that no impact of the
   preparation overlaps more than that fraction of the fine radius, even a heavy grain landing
   on a light one squeezed against the floor (two springs in series: overlap v sqrt(m/(2 k_n))).

@@ -572,6 +572,14 @@ def _pp_rows(paper_points, case):
     return rows if len(rows) else None
 
 
+def _pp_ten(paper_points):
+    """Rows of the paper-points table of the ten points (groups A and B, not the extra runs)."""
+    if paper_points is None:
+        return None
+    table = paper_points[0]
+    return table[table.group.isin(("A", "B"))]
+
+
 def _pp_dataset(paper_points, case):
     return None if paper_points is None else paper_points[1].get(case)
 
@@ -907,7 +915,8 @@ def fig7(per_run, constants, paper_points=None):
                 lambda t: _col(t, "omega_phi_c_err")):
         lines.append(_pp_handle())
     if drawn_chis:
-        pp_R = [] if paper_points is None else paper_points[0][paper_points[0].group.isin(["A", "B"])].R_prime
+        ten = _pp_ten(paper_points)
+        pp_R = [] if ten is None else ten.R_prime
         xmax = float(max(df.R_prime.max(), np.nanmax(pp_R) if len(pp_R) else 0.0))
         xx = np.linspace(0, 1.1 * xmax, 200)
         pi_, al = _const(constants, "phi_inf"), _const(constants, "alpha")
@@ -962,7 +971,7 @@ def fig8(per_run, constants, paper_points=None):
     if _pp_runs(ax, paper_points, x, y, yerr):
         _pp_runs(ins, paper_points, x, y)
         extra.append(_pp_handle())
-        ten = paper_points[0][paper_points[0].group.isin(["A", "B"])]
+        ten = _pp_ten(paper_points)
         pp_x, pp_y = x(ten), y(ten)
     if chis:
         xs, ys = np.concatenate([x(df), pp_x]), np.concatenate([y(df), pp_y])

@@ -19,30 +19,31 @@ import pandas as pd
 import xarray as xr
 import yaml
 
+from .io import read_table
+from .models import PUBLISHED
 from .sensitivity import EXTRA, QUANTITIES, run_quantities
 
 #: the paper's simulation claims (Sec. III B): V_c / sqrt(2 g R) = 1 within 1 %, 7 % higher for
 #: case B at chi_f = 0; V(r) exponent 1/2, phi(r) exponent 1/nu = 1/4; no radial segregation
 #: (fine fraction at the outlet = bulk, Fig. 6a)
-PAPER = {"vc_scaled": 1.0, "vc_scaled_B_chi0": 1.07, "velocity_exponent": 0.5, "phi_exponent": 0.25,
+PAPER = {"vc_scaled": math.sqrt(PUBLISHED["gamma"]), "vc_scaled_B_chi0": 1.07,
+         "velocity_exponent": PUBLISHED["velocity_exponent"], "phi_exponent": 1.0 / PUBLISHED["nu"],
          "fine_fraction_ratio": 1.0, "W_over_eq8": 1.0}
 
 
-def steady_overlaps(path) -> dict:
-    """Mean and largest overlap [m] over the probes of the steady window (pairs and walls),
-    and the largest over the fine radius.  Probes taken right after a reinsertion read no
-    contact (n_contacts = 0: moving grains rebuilds the neighbour list, whose overlaps stay
-    zero until the next step) and are left out."""
-    with xr.open_dataset(path) as run:
-        a = run.attrs
-        t = run.probe_time.values
-        steady = (t >= a["steady_start_s"]) & (t <= a["steady_end_s"]) if np.isfinite(a["steady_start_s"]) \
-            else np.zeros(t.size, bool)
-        steady &= run.n_contacts.values > 0
-        mean = float(np.mean(run.overlap_mean.values[steady])) if steady.any() else math.nan
-        big = float(np.max(run.overlap_max.values[steady])) if steady.any() else math.nan
-    r_f = float(a["r_fine_m"])
-    return {"overlap_mean_m": mean, "overlap_max_m": big, "overlap_max_over_r_fine": big / r_f}
+def steady_overlaps(run: xr.Dataset) -> dict:
+    """Mean and largest overlap [m] over the probes of the steady window of a run file's
+    dataset (pairs and walls), and the largest over the fine radius.  Probes taken right after
+    a reinsertion read no contact (n_contacts = 0: moving grains rebuilds the neighbour list,
+    whose overlaps stay zero until the next step) and are left out."""
+    a = run.attrs
+    t = run.probe_time.values
+    steady = (t >= a["steady_start_s"]) & (t <= a["steady_end_s"]) if np.isfinite(a["steady_start_s"]) \
+        else np.zeros(t.size, bool)
+    steady &= run.n_contacts.values > 0
+    mean = float(np.mean(run.overlap_mean.values[steady])) if steady.any() else math.nan
+    big = float(np.max(run.overlap_max.values[steady])) if steady.any() else math.nan
+    return {"overlap_mean_m": mean, "overlap_max_m": big, "overlap_max_over_r_fine": big / float(a["r_fine_m"])}
 
 
 def fill_overlaps(path) -> dict:
@@ -74,6 +75,7 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
         with xr.open_dataset(r["path"]) as ds:
             a = dict(ds.attrs)
             t, down = ds.crossing_time.values, ds.direction.values < 0
+            overlaps = steady_overlaps(ds)
         spec = yaml.safe_load(a["spec_yaml"])     # for k_n and the fill's insertion fraction only
         row = dict(name=r["name"], group=r["group"], point=r["point"], case=a["case"], chi_f=float(r["chi_f"]),
                    seed=int(r["seed"]), R=float(a["orifice_radius_m"]), silo_radius=float(a["silo_radius_m"]),
@@ -91,7 +93,7 @@ def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) ->
                    git_revision=a["git_revision"])
         for k in (*QUANTITIES, *EXTRA):
             row[k], row[k + "_err"] = q[k]
-        row.update(steady_overlaps(r["path"]))
+        row.update(overlaps)
         # counted from the crossing log: the crossing-rate rule opens the window in the past,
         # and runs made before its count was fixed left out the crossings logged between the
         # window's start and the chunk that opened it
@@ -132,8 +134,8 @@ def comparison_frame(points: pd.DataFrame) -> pd.DataFrame:
             ratio = a1 / a0
             rows.append(dict(name=f"{group}: W(chi_f=1)/W(chi_f=0)", group=group, case=str(g.case.iloc[0]),
                              chi_f=math.nan, R=float(g.R.iloc[0]), quantity="W_ratio_fine_over_coarse",
-                             paper=1.2 if g.case.iloc[0] == "A" else math.nan, value=ratio, error=ratio * math.hypot(e0 / a0, e1 / a1),
-                             pull=math.nan))
+                             paper=PUBLISHED["W_ratio_fine_over_coarse"] if g.case.iloc[0] == "A" else math.nan,
+                             value=ratio, error=ratio * math.hypot(e0 / a0, e1 / a1), pull=math.nan))
     return pd.DataFrame(rows)
 
 
@@ -150,7 +152,7 @@ def read_reference(folder, groups=("A", "B")) -> tuple[pd.DataFrame, dict]:
     for g in groups:
         with xr.open_dataset(folder / f"points_{g}.nc") as ds:
             datasets[g] = ds.load()
-    return pd.read_csv(folder / "points.csv", comment="#"), datasets
+    return read_table(folder / "points.csv"), datasets
 
 
 __all__ = ["PAPER", "steady_overlaps", "fill_overlaps", "point_frame", "comparison_frame", "read_reference"]
