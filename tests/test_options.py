@@ -126,6 +126,8 @@ def test_contact_laws_of_the_spec_readings():
     ({"discharge": {"reinsertion": "no"}}, "'discharge.reinsertion'"),
     ({"discharge": {"drain_min_height": -1.0}}, "'discharge.drain_min_height'"),
     ({"discharge": {"reinsertion": False, "drain_min_height": 0.5}}, "'discharge.drain_min_height' = 0.5 m is not below"),
+    ({"fill": {"layers": 0}}, "'fill.layers' = 0 must be >= 1"),
+    ({"fill": {"layers": 2.5}}, "'fill.layers' = 2.5 must be an integer"),
 ])
 def test_bad_option_values_are_refused_by_name(bad, words):
     with pytest.raises(SpecError, match=words):
@@ -165,6 +167,91 @@ def test_dense_fill_packs_closer_and_keeps_the_friction(fills):
     ke_limit = spec["fill"]["ke_threshold"] * sim.masses.mean() * G * sim.radii.mean()
     assert sim.kinetic_energy() / sim.n_particles < ke_limit            # at rest (the fill's own criterion)
     assert dense.height < loose.height                                    # same grains, denser
+
+
+def test_layered_fill_pours_each_layer_above_the_grains_in_and_packs_as_the_one_shot_fill(fills, monkeypatch):
+    """fill.layers = 4: the grains come in a layer at a time, each layer wholly above every
+    grain already in and falling at the fill's speed cap, with the whole fill's time step; at
+    the end every grain of the spec is in, at rest by the fill's own criterion, within the
+    cap's overlap bound, and the packing is close to the one-shot fill's (probe slab within
+    0.03, height within 5 %).  In this short column the one-shot fill's lowest grains land
+    slower than the cap and every layered grain at it, so the layered slab packs a little
+    closer: +0.0005 to +0.020 over seeds 2-5 (measured); in the paper's tall columns both
+    land at the cap (+0.004 at 19,000 grains, 0.26 m)."""
+    from silodem import silo
+
+    spec = load_spec({**SMALL_FILL, "fill": {"layers": 4}})
+    real, added = System.add_particles, []
+
+    def spy(sim, positions, radii, densities, velocity=(0.0, 0.0, 0.0)):
+        top_in = float(np.max(sim.positions[:, 2] + sim.radii))
+        low_new = float(np.min(np.asarray(positions)[:, 2] - radii))
+        added.append((len(radii), sim.n_particles, top_in, low_new, velocity))
+        return real(sim, positions, radii, densities, velocity)
+
+    monkeypatch.setattr(System, "add_particles", spy)
+    layered = silo.make_fill(spec)
+    n = spec.derived["n_particles"]
+    assert len(added) == 3
+    assert [a[1] for a in added] == [n - sum(a[0] for a in added[k:]) for k in range(3)]
+    v_cap = silo.fill_speed_cap(spec.values, float(layered.system.masses.max()))
+    for _, _, top_in, low_new, velocity in added:
+        assert low_new >= top_in                                          # above every grain in
+        assert velocity == (0.0, 0.0, -v_cap)
+    sim, loose = layered.system, fills["loose"]
+    assert sim.n_particles == n and sim.dt == loose.system.dt and sim.skin == loose.system.skin
+    np.testing.assert_array_equal(layered.species, loose.species)      # same grains, same order
+    z, r = sim.positions[:, 2], sim.radii
+    assert np.all(z - r > -1e-4) and np.all(np.hypot(*sim.positions[:, :2].T) + r < spec["silo_radius"] + 1e-4)
+    ke_limit = spec["fill"]["ke_threshold"] * sim.masses.mean() * G * sim.radii.mean()
+    assert sim.kinetic_energy() / n < ke_limit
+    assert sim.max_overlap() < spec["fill"]["max_impact_overlap"] * spec["r_fine"]
+    assert layered.bulk_volume_fraction == pytest.approx(loose.bulk_volume_fraction, abs=0.03)
+    assert layered.height == pytest.approx(loose.height, rel=0.05)
+
+
+def _stacked_pair_on_a_floor(extra=None):
+    """A sphere resting on another at 10 degrees off the vertical, on a frictional floor: the
+    pair's tangential spring holds the tilt; ``extra``: spheres added far away after 2000
+    steps."""
+    a = math.radians(10)
+    sim = System([[0, 0, R1], [2 * R1 * math.sin(a), 0, R1 + 2 * R1 * math.cos(a)]], [R1, R1], [RHO],
+                 walls=[Plane((0, 0, 0), (0, 0, 1))], gravity=(0, 0, -G))
+    sim.step(2000)
+    if extra is not None:
+        new = sim.add_particles(extra, [R1] * len(extra), RHO, (0.0, 0.0, -0.5))
+        assert new.tolist() == [2, 3]
+    sim.step(2000)
+    return sim
+
+
+def test_added_particles_fall_from_their_velocity_and_the_contact_history_is_kept():
+    """add_particles: the new spheres fall freely from the given velocity (exact for velocity
+    Verlet under a constant force), and the spheres already in move on exactly as if nothing
+    had been added: the pair's loaded tangential spring survives the neighbour rebuild (with
+    the old pair list dropped, the rebuild reports the history lost)."""
+    far = [[0.05, 0, 0.2], [-0.05, 0, 0.3]]
+    plain, grown = _stacked_pair_on_a_floor(), _stacked_pair_on_a_floor(far)
+    assert plain.contacts()["i"].size == 1                               # still stacked
+    assert grown.n_particles == 4 and grown.masses[2] == pytest.approx(M1, rel=1e-12)
+    t = 2000 * grown.dt
+    np.testing.assert_allclose(grown.positions[2:, 2], np.array([0.2, 0.3]) - 0.5 * t - 0.5 * G * t**2, rtol=1e-9)
+    np.testing.assert_allclose(grown.positions[:2], plain.positions, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(grown.velocities[:2], plain.velocities, rtol=0, atol=1e-12)
+
+
+def test_adding_a_particle_too_light_for_the_time_step_is_refused():
+    """A time step at the safe limit for a pair of glass spheres is above it for a pair with
+    a sphere of 0.7 R1 (a shorter contact time): refused, nothing added; another sphere of
+    R1 is taken."""
+    from silodem.params import MAX_DT_FRACTION
+
+    sim = System([[0, 0, 0.01], [0, 0, 0.02]], [R1, R1], [RHO], dt_fraction=MAX_DT_FRACTION)
+    with pytest.raises(ValueError, match="safe limit .* of the particles added"):
+        sim.add_particles([[0, 0, 0.05]], [0.7 * R1], RHO)
+    assert sim.n_particles == 2
+    sim.add_particles([[0, 0, 0.05]], [R1], RHO)
+    assert sim.n_particles == 3
 
 
 def test_polydisperse_fill_and_crossing_log(tmp_path):

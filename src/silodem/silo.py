@@ -12,6 +12,15 @@ Protocol (stated rules, all in the spec):
   on a light one squeezed against the floor (two springs in series: overlap v sqrt(m/(2 k_n))).
   The cap is applied at least every quarter of the time gravity needs to add v_cap.  Soft,
   heavy grains such as case B would otherwise pass through each other when poured.
+* Layers (``fill.layers`` = L > 1): the grains, in the same random order, are split into L
+  equal layers, each inserted as above (the same loose volume fraction, its own jam retry)
+  wholly above every grain already in and moving down at v_cap, once the layer before has
+  landed: half its grains slower than v_cap / 10, or it had the time to fall its own height
+  four times over at v_cap.  The grains land at the capped speed as in a one-shot pour, but
+  the grains not yet poured cost nothing: case A at the paper's height (0.26 m), 16 layers,
+  18 % less CPU time (README).  Soft grains (case B) ring long after landing, so each layer
+  waits the full time: not a lever there.  The time step and the Verlet skin are the whole
+  fill's.
 * Fill protocols (``fill.protocol``): 'loose' as above; 'dense' settles the same insertion
   with friction switched off (mu = 0 for grains and walls: frictionless spheres slide into a
   dense random packing), then restores the friction and settles again (at least the time to
@@ -62,8 +71,8 @@ from dataclasses import replace
 import numpy as np
 
 from .insertion import first_free_candidate, random_fill
-from .spec import RunSpec, contact_laws
-from .system import System
+from .spec import SIZING_PACKING_FRACTION, RunSpec, contact_laws
+from .system import System, shortest_contact_time
 from .walls import Cylinder, OrificePlate
 
 FINE, COARSE = 0, 1
@@ -168,46 +177,81 @@ def make_fill(spec: RunSpec, progress=None) -> Fill:
         p = v["polydispersity"]
         radii = radii * np.random.default_rng([v["seed"], 3]).uniform(1 - p, 1 + p, radii.size)
     rs, rc = v["silo_radius"], v["r_coarse"] * (1 + v["polydispersity"])     # largest radius
-    volume = float(np.sum(4.0 / 3.0 * np.pi * radii**3))
-    phi_insert = v["fill"]["insert_packing_fraction"]
-    while True:
-        z_top = volume / (phi_insert * np.pi * (rs - rc) ** 2) + 2 * rc
-        try:
-            positions = random_fill(radii, rs, z_top, rng)
-            break
-        except RuntimeError:
-            # random sequential addition jams near 0.3 for some mixtures (case A, chi_f = 0.75,
-            # 99,000 grains: 98.4 % placed): a 5 % looser insertion, down to half the spec's
-            if phi_insert * 0.95 < 0.5 * v["fill"]["insert_packing_fraction"]:
-                raise
-            phi_insert *= 0.95
+    layers = np.array_split(np.arange(radii.size), min(v["fill"]["layers"], radii.size))
+    positions, phi_insert, z_top = _insertion_column(radii[layers[0]], v, 0.0, rng)
     start = time.perf_counter()
     pair, wall = contact_laws(v)
     dense = v["fill"]["protocol"] == "dense"
-    sim = System(positions, radii, v["density"],
-                 contact=replace(pair, mu=0.0) if dense else pair,
-                 wall_contact=replace(wall, mu=0.0) if dense else wall,
+    pour_pair, pour_wall = (replace(pair, mu=0.0), replace(wall, mu=0.0)) if dense else (pair, wall)
+    # the time step and Verlet skin of the whole fill (a first layer may lack the lightest grains)
+    masses = 4.0 / 3.0 * np.pi * radii**3 * v["density"]
+    dt = v["dt_fraction"] * shortest_contact_time(masses, pour_pair, pour_wall)
+    sim = System(positions, radii[layers[0]], v["density"], contact=pour_pair, wall_contact=pour_wall,
                  walls=[Cylinder(rs), OrificePlate(orifice_radius=0.0)],
-                 gravity=(0.0, 0.0, -v["gravity"]), dt_fraction=v["dt_fraction"])
-    m_mean, r_mean = float(sim.masses.mean()), float(radii.mean())
-    v_cap = fill_speed_cap(v, float(sim.masses.max()))
+                 gravity=(0.0, 0.0, -v["gravity"]), dt=dt, skin=0.2 * float(radii.min()))
+    m_mean, r_mean = float(masses.mean()), float(radii.mean())
+    v_cap = fill_speed_cap(v, float(masses.max()))
     steps = max(1, min(v["chunk_steps"], int(0.25 * v_cap / (v["gravity"] * sim.dt))))
     ke_limit = v["fill"]["ke_threshold"] * m_mean * v["gravity"] * r_mean
-    _settle(sim, v, steps, v_cap, ke_limit, math.sqrt(2 * z_top / v["gravity"]), progress)
+    t_min = math.sqrt(2 * z_top / v["gravity"])
+    last, height = layers[0], z_top
+    for n, layer in enumerate(layers[1:], start=2):
+        # the layer before has landed: half its grains are slower than v_cap / 10 (or it had
+        # the time to fall its height four times over at v_cap: soft grains ring long after)
+        t_give_up = sim.time + 4 * height / v_cap
+        while sim.time < t_give_up:
+            _capped_chunk(sim, v, steps, v_cap)
+            if np.median(np.linalg.norm(sim.velocities[last], axis=1)) < 0.1 * v_cap:
+                break
+            if progress:
+                progress.update(f"fill: layer {n - 1} of {len(layers)} landing, t={sim.time:.3f} s")
+            if sim.time > v["fill"]["max_time"]:
+                raise RuntimeError(f"the fill's layer {n - 1} of {len(layers)} did not land within "
+                                   f"fill.max_time = {v['fill']['max_time']} s")
+        bottom = float(np.max(sim.positions[:, 2] + sim.radii))
+        pos, phi, top = _insertion_column(radii[layer], v, bottom, rng)
+        last = sim.add_particles(pos, radii[layer], v["density"], (0.0, 0.0, -v_cap))
+        phi_insert, height = min(phi_insert, phi), top - bottom
+        t_min = sim.time + math.sqrt(2 * height / v["gravity"])
+    _settle(sim, v, steps, v_cap, ke_limit, t_min, progress)
     if dense:
         sim.set_contact(pair, wall)
         _settle(sim, v, steps, v_cap, ke_limit, sim.time + math.sqrt(4 * rc / v["gravity"]), progress)
     return Fill(spec, sim, species, sim.time, time.perf_counter() - start, phi_insert)
 
 
+def _insertion_column(radii, v: dict, z_bottom: float, rng):
+    """Random non-overlapping centres (N, 3) [m] of grains ``radii`` in the silo above
+    z_bottom [m], at fill.insert_packing_fraction (5 % lower, repeatedly, where random
+    sequential addition jams); returns (centres, volume fraction used, top of the column [m])."""
+    rs, rc = v["silo_radius"], v["r_coarse"] * (1 + v["polydispersity"])
+    volume = float(np.sum(4.0 / 3.0 * np.pi * radii**3))
+    phi = v["fill"]["insert_packing_fraction"]
+    while True:
+        z_top = z_bottom + volume / (phi * np.pi * (rs - rc) ** 2) + 2 * rc
+        try:
+            return random_fill(radii, rs, z_top, rng, z_bottom=z_bottom), phi, z_top
+        except RuntimeError:
+            # random sequential addition jams near 0.3 for some mixtures (case A, chi_f = 0.75,
+            # 99,000 grains: 98.4 % placed): a 5 % looser insertion, down to half the spec's
+            if phi * 0.95 < 0.5 * v["fill"]["insert_packing_fraction"]:
+                raise
+            phi *= 0.95
+
+
+def _capped_chunk(sim: System, v: dict, steps: int, v_cap: float) -> None:
+    """Advance ``steps`` steps, cap the speeds at v_cap [m/s], check the state."""
+    sim.step(steps)
+    sim.limit_speed(v_cap)
+    check_state(sim, v["checks"]["max_overlap_fraction"])
+
+
 def _settle(sim: System, v: dict, steps: int, v_cap: float, ke_limit: float, t_min: float, progress) -> None:
     """Step with the fill's speed cap until t > t_min [s] and KE per grain < ke_limit [J]."""
     friction = "" if sim.contact.mu > 0 or v["contact"]["mu"] == 0 else " (frictionless)"
     while True:
-        sim.step(steps)
-        sim.limit_speed(v_cap)
+        _capped_chunk(sim, v, steps, v_cap)
         ke = sim.kinetic_energy() / sim.n_particles
-        check_state(sim, v["checks"]["max_overlap_fraction"])
         if progress:
             progress.update(f"fill{friction} t={sim.time:.3f} s KE/grain={ke:.2e} J (target {ke_limit:.1e})")
         if sim.time > t_min and ke < ke_limit:

@@ -41,7 +41,7 @@ DEFAULTS = {
     "orifice_radius": None,       # R [m] (preset: the paper's simulated R)
     "silo_radius": None,          # R_S [m] (default 2.5 R)
     "n_particles": None,          # total number of grains (or give fill_height)
-    "fill_height": None,          # settled fill height [m] used to size n_particles (volume fraction 0.6)
+    "fill_height": None,          # settled fill height [m] used to size n_particles (SIZING_PACKING_FRACTION)
     "contact": {"kn": 2000.0, "kt": 2000.0 * 2 / 7, "gamma_n": 0.03, "gamma_t": 0.02, "mu": 0.55},
     # particle-wall values (None: the particle value); e.g. wall_contact.mu = 0 for smooth walls
     "wall_contact": {"kn": None, "kt": None, "gamma_n": None, "gamma_t": None, "mu": None},
@@ -61,6 +61,8 @@ DEFAULTS = {
         "max_impact_overlap": 0.1,        # speed cap while filling: impact overlap / r_fine
         "protocol": "loose",              # 'loose', or 'dense': settle without friction, then
                                           # restore it and settle again (silodem.silo doc)
+        "layers": 1,                      # poured in this many layers, each just above the
+                                          # grains already in (1: all at once; silodem.silo doc)
     },
     "discharge": {
         "transient_mass_fraction": 0.1,   # crossed mass (x silo contents) excluded as start-up
@@ -94,6 +96,9 @@ CONTACT_KEYS = ("kn", "kt", "gamma_n", "gamma_t", "mu")
 CONTACT_READINGS = ("contact", "yade_series")
 FILL_PROTOCOLS = ("loose", "dense")
 MAX_POLYDISPERSITY = 0.2
+#: volume fraction [-] that sizes a fill: fill_height <-> n_particles, the compaction a poured
+#: layer is expected to undergo (silodem.silo)
+SIZING_PACKING_FRACTION = 0.6
 
 
 class SpecError(ValueError):
@@ -305,6 +310,7 @@ def _validate(v: dict) -> RunSpec:
     _number(v, "fill.ke_threshold", low=0)
     _number(v, "fill.max_time", low=0)
     _number(v, "fill.max_impact_overlap", low=0, high=1)
+    _number(v, "fill.layers", low=1, low_open=False, integer=True)
     _number(v, "discharge.transient_mass_fraction", low=0, low_open=False)
     if v["discharge"]["transient_time"] is not None:
         _number(v, "discharge.transient_time", low=0, low_open=False)
@@ -354,10 +360,10 @@ def _validate(v: dict) -> RunSpec:
         raise SpecError("give only one of 'n_particles' and 'fill_height', not both")
     if v["n_particles"] is not None:
         n = _number(v, "n_particles", low=0, integer=True)
-        height = n * mean_volume / (0.6 * area)
+        height = n * mean_volume / (SIZING_PACKING_FRACTION * area)
     else:
         height = _number(v, "fill_height", low=0)
-        n = max(1, int(round(0.6 * area * height / mean_volume)))
+        n = max(1, int(round(SIZING_PACKING_FRACTION * area * height / mean_volume)))
     if height < 4 * rc:
         raise SpecError(f"the fill of {n} grains is only {height:.4g} m high in a silo of radius {RS} m: "
                         f"needs at least 4 coarse radii ({4 * rc:.4g} m); raise n_particles or fill_height")

@@ -59,6 +59,16 @@ def _positive(name, value, n):
     return a
 
 
+def shortest_contact_time(mass, contact: ContactParams, wall_contact: ContactParams) -> float:
+    """Shortest contact time [s] among particles of masses ``mass`` (N,) [kg]: the lightest
+    pair (reduced mass) under ``contact``, the lightest particle against a wall."""
+    times = [contact_time(float(mass.min()), wall_contact.kn, wall_contact.gamma_n)]
+    if mass.size > 1:
+        light = np.sort(mass)[:2]
+        times.append(contact_time(float(light[0] * light[1] / (light[0] + light[1])), contact.kn, contact.gamma_n))
+    return min(times)
+
+
 def _check_laws(contact, wall_contact):
     for name, law in (("contact", contact), ("wall_contact", wall_contact)):
         if not isinstance(law, ContactParams):
@@ -174,12 +184,7 @@ class System:
 
     # ------------------------------------------------------------------ validation helpers
     def _min_contact_time(self, mass, contact=None, wall_contact=None):
-        c, w = contact or self.contact, wall_contact or self.wall_contact
-        times = [contact_time(float(mass.min()), w.kn, w.gamma_n)]          # against a wall
-        if mass.size > 1:
-            light = np.sort(mass)[:2]
-            times.append(contact_time(float(light[0] * light[1] / (light[0] + light[1])), c.kn, c.gamma_n))
-        return min(times)
+        return shortest_contact_time(mass, contact or self.contact, wall_contact or self.wall_contact)
 
     def _check_dt(self, dt, dt_fraction):
         tc = self.min_contact_time
@@ -339,6 +344,45 @@ class System:
         self._trq[:, k] = 0.0
         self._rebuild()
         self.rebuilds += 1
+
+    def add_particles(self, positions, radii, densities, velocity=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """Add K particles at ``positions`` (K, 3) [m] with ``radii`` (K,) [m] and ``densities``
+        (K,) or scalar [kg/m^3], all moving at ``velocity`` (3,) [m/s], without rotation or
+        contact history (e.g. the next layer of a fill); every contact history already held is
+        kept.  Returns their indices (the next ones).  The caller makes sure the new spots are
+        free.  Refused if the time step is above the safe limit for the new masses."""
+        pos = _vectors("positions", positions, len(positions))
+        k = pos.shape[0]
+        rad = _positive("radii", radii, k)
+        rho = _positive("densities", densities, k)
+        vel = _vectors("velocity", velocity, 1).T
+        mass = 4.0 / 3.0 * math.pi * rad**3 * rho
+        tc = self._min_contact_time(np.concatenate([self._scal[MASS], mass]))
+        if self.dt > MAX_DT_FRACTION * tc:
+            raise ValueError(f"dt={self.dt:.4e} s is larger than the safe limit {MAX_DT_FRACTION} x t_c = "
+                             f"{MAX_DT_FRACTION * tc:.4e} s of the particles added (shortest contact time "
+                             f"t_c = {tc:.4e} s)")
+        n = self.n_particles
+        self.min_contact_time = tc
+        self._cell_size = max(self._cell_size, 2.0 * float(rad.max()) + self.skin)
+        scal = np.empty((N_SCALARS, k))
+        scal[RADIUS], scal[MASS] = rad, mass
+        scal[INV_MASS], scal[INV_INERTIA] = 1.0 / mass, 1.0 / (0.4 * mass * rad**2)
+        self._pos = np.ascontiguousarray(np.hstack([self._pos, pos.T]))
+        self._vel = np.ascontiguousarray(np.hstack([self._vel, np.repeat(vel, k, axis=1)]))
+        self._omg = np.ascontiguousarray(np.hstack([self._omg, np.zeros((3, k))]))
+        self._frc = np.ascontiguousarray(np.hstack([self._frc, mass * self.gravity[:, None]]))
+        self._trq = np.ascontiguousarray(np.hstack([self._trq, np.zeros((3, k))]))
+        self._scal = np.ascontiguousarray(np.hstack([self._scal, scal]))
+        self._ids = np.concatenate([self._ids, np.arange(n, n + k, dtype=np.int64)])
+        self._xref = self._pos.copy()
+        self._zprev = self._pos[2].copy()
+        self._whist = np.ascontiguousarray(np.concatenate([self._whist, np.zeros((self._whist.shape[0], 3, k))], axis=2))
+        self._wdel = np.zeros((self._wdel.shape[0], n + k))
+        self._start = np.concatenate([self._start, np.full(k, self._start[-1], dtype=self._start.dtype)])
+        self._rebuild()
+        self.rebuilds += 1
+        return np.arange(n, n + k)
 
     def park_particles(self, indices, positions) -> None:
         """Put particles ``indices`` at ``positions`` (K, 3) [m] at rest and make them immobile
