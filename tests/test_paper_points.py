@@ -266,3 +266,56 @@ def test_figures_overlay_the_shipped_points(tmp_path):
     for name, args in (("fig5", ({}, {})), ("fig6", ({}, {})), ("fig8", (None, {}))):
         getattr(figures, name)(tmp_path / f"{name}.pdf", *args, paper_points=pp)
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+
+
+def _points(w, w_err, group="A"):
+    """A points table of three runs: W and its error as given, every other compared quantity
+    the same in every table (so that its differences vanish)."""
+    from siloflow.paper_points import COMPARED
+
+    t = pd.DataFrame({"name": ["r0", "r1", "r2"], "group": [group, group, "B"], "W": w, "W_err": w_err})
+    for q in COMPARED[1:]:
+        t[q], t[q + "_err"] = 0.5, 0.01
+    return t
+
+
+def test_protocol_comparison_pulls_and_mean_relative_difference():
+    """Run by run: difference, pull over the combined error, relative difference; per
+    quantity the mean relative difference, its error and chi^2 per run; a group filter;
+    tables without a common run are refused."""
+    from siloflow.paper_points import protocol_comparison
+
+    new, old = _points([1.03, 0.97, 1.0], [0.01, 0.01, 0.02]), _points([1.0, 1.0, 1.0], [0.01, 0.01, 0.0])
+    t = protocol_comparison(new, old)
+    w = t[t.quantity == "W"].set_index("name")
+    assert w.loc["r0", "pull"] == pytest.approx(0.03 / math.sqrt(2e-4))
+    assert w.loc["r1", "relative_difference"] == pytest.approx(-0.03)
+    assert w.loc["r2", "pull"] == 0.0
+    assert w.loc["all", "relative_difference"] == pytest.approx(0.0, abs=1e-12)
+    assert w.loc["all", "chi2_per_run"] == pytest.approx((2 * 0.03**2 / 2e-4) / 3)
+    # (a / b) x hypot(e_a / a, e_b / b) = hypot(e_a, (a / b) e_b) / b per run
+    var = (1e-4 + 1.03**2 * 1e-4) + (1e-4 + 0.97**2 * 1e-4) + 4e-4
+    assert w.loc["all", "relative_error"] == pytest.approx(math.sqrt(var) / 3, rel=1e-9)
+    phi = t[(t.quantity == "phi_B") & (t.name == "all")].iloc[0]
+    assert phi.relative_difference == 0.0 and phi.chi2_per_run == 0.0
+    only_a = protocol_comparison(new, old, groups=["A"])
+    assert set(only_a[only_a.quantity == "W"].name) == {"r0", "r1", "all"}
+    with pytest.raises(ValueError, match="share no run name"):
+        protocol_comparison(new, old.assign(name=["x", "y", "z"]))
+
+
+def test_compare_points_command_writes_the_table_with_both_provenances(tmp_path, capsys):
+    from siloflow.cli import main
+
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    for path, w, rev in ((a, [1.03, 0.97, 1.0], "aaa"), (b, [1.0, 1.0, 1.0], "bbb")):
+        path.write_text(f"# git_revision: {rev}\n" + _points(w, [0.01] * 3).to_csv(index=False))
+    out = tmp_path / "cmp.csv"
+    assert main(["compare-points", str(a), str(b), "--groups", "A", "--out", str(out)]) == 0
+    assert "relative_difference" in capsys.readouterr().out
+    text = out.read_text()
+    assert "# points_git_revision: aaa" in text and "# baseline_git_revision: bbb" in text and "# groups: A" in text
+    table = pd.read_csv(out, comment="#")
+    assert set(table.name) == {"r0", "r1", "all"}
+    assert main(["compare-points", str(a), str(tmp_path / "missing.csv")]) == 2
+    assert "siloflow: error: compare-points" in capsys.readouterr().err

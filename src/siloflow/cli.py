@@ -1,5 +1,7 @@
 """Command line: ``siloflow predict`` (the flow rate of a mixture through an orifice from a
-results folder's fitted constants or the paper's; siloflow.predict).
+results folder's fitted constants or the paper's; siloflow.predict) and ``siloflow
+compare-points`` (two paper-points tables of the same runs, run by run:
+siloflow.paper_points.protocol_comparison).
 
 Bad input ends in one line ``siloflow: error: ...`` and exit code 2; warnings (an R' outside
 the fitted range) go to stderr as ``siloflow: warning: ...``.
@@ -30,11 +32,56 @@ def _parser():
     src.add_argument("--paper", action="store_true", help="the paper's Eq. 8 constants (phi_inf = 0.638, alpha = 8.524)")
     p.add_argument("--phi-B", type=float, default=None, help="bulk volume fraction for Beverloo (default: the constant phi_B_mean)")
     p.add_argument("--json", action="store_true", help="print the predictions as JSON")
+    c = sub.add_parser("compare-points", help="two paper-points tables (points.csv) of the same runs, run by run",
+                       description="Each run and quantity of POINTS against BASELINE (matched by run name): "
+                                   "the difference, its pull and the relative difference; per quantity the "
+                                   "mean relative difference over the runs and the chi^2 of the pulls per run.")
+    c.add_argument("points", help="points.csv to compare")
+    c.add_argument("baseline", help="points.csv to compare it with")
+    c.add_argument("--groups", nargs="+", metavar="GROUP", help="only the runs of these point groups (e.g. A)")
+    c.add_argument("--out", metavar="CSV", help="also write the table here (with the provenance of both)")
     return ap
+
+
+def _header(path) -> dict:
+    """The '# key: value' provenance lines on top of a CSV table."""
+    head = {}
+    with open(path) as f:
+        for line in f:
+            if not line.startswith("# "):
+                break
+            key, _, value = line[2:].partition(": ")
+            head[key] = value.strip()
+    return head
+
+
+def _compare_points(args) -> int:
+    import pandas as pd
+
+    from .io import read_table
+    from .paper_points import protocol_comparison
+    try:
+        table = protocol_comparison(read_table(args.points), read_table(args.baseline), args.groups)
+    except (OSError, ValueError, KeyError) as exc:
+        print(f"siloflow: error: compare-points: {exc}", file=sys.stderr)
+        return 2
+    with pd.option_context("display.width", 160, "display.max_rows", 500):
+        print(table.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    if args.out:
+        from silodem.provenance import write_csv_atomic
+        extra = {}
+        for role, path in (("points", args.points), ("baseline", args.baseline)):
+            extra[role] = path
+            extra[f"{role}_git_revision"] = _header(path).get("git_revision", "unknown")
+        extra["groups"] = " ".join(args.groups) if args.groups else "all"
+        write_csv_atomic(table, args.out, extra=extra)
+    return 0
 
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    if args.command == "compare-points":
+        return _compare_points(args)
     mixture = (args.r_fine, args.r_coarse, args.density, args.chi_f, args.orifice_radius)
     try:
         if args.paper:

@@ -8,7 +8,8 @@ outlet's fine fraction over the bulk's (siloflow.sensitivity.run_quantities, the
 estimators as the constants), each with its standard error, plus the overlaps in the steady
 window, grain count, fill height and wall times.  ``comparison_frame`` sets each claim of the
 paper beside the measured value, run by run, and the ratio W(chi_f = 1) / W(chi_f = 0) per
-case.
+case.  ``protocol_comparison`` compares two reductions of the same runs (``siloflow
+compare-points``).
 """
 from __future__ import annotations
 
@@ -139,6 +140,45 @@ def comparison_frame(points: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+#: the per-run quantities two reductions of the same points are compared on
+COMPARED = ("W", "omega_phi_c", "vc_scaled", "velocity_exponent", "phi_exponent", "phi_B", "fine_fraction_ratio")
+
+
+def protocol_comparison(points: pd.DataFrame, baseline: pd.DataFrame, groups=None) -> pd.DataFrame:
+    """Two reductions of the same runs (e.g. a fill protocol against the one it replaces),
+    run by run (matched by name) and quantity (COMPARED): both values with their standard
+    errors, the difference and its pull (difference / combined error), and the relative
+    difference (points / baseline - 1); then per quantity a row 'all' with the mean relative
+    difference over the runs, its error and pull, and the chi^2 of the pulls over their
+    number (about 1 when the two agree within their errors).  ``groups``: only the runs of
+    these point groups (None: all)."""
+    if groups is not None:
+        points = points[points.group.isin(list(groups))]
+    both = points.merge(baseline, on="name", suffixes=("", "_baseline"))
+    if both.empty:
+        raise ValueError("the two paper-points tables share no run name")
+    rows = []
+    for q in COMPARED:
+        per = []
+        for _, p in both.iterrows():
+            a, ea, b, eb = p[q], p[q + "_err"], p[q + "_baseline"], p[q + "_err_baseline"]
+            if not (np.isfinite(a) and np.isfinite(b)):
+                continue
+            err = math.hypot(ea, eb)
+            per.append(dict(name=p["name"], quantity=q, value=a, error=ea, baseline=b, baseline_error=eb,
+                            difference=a - b, pull=(a - b) / err if err > 0 else math.nan,
+                            relative_difference=a / b - 1, relative_error=abs(a / b) * math.hypot(ea / a, eb / b)))
+        if not per:
+            continue
+        rel = np.array([r["relative_difference"] for r in per])
+        rerr = np.array([r["relative_error"] for r in per])
+        pulls = np.array([r["pull"] for r in per])
+        mean, mean_err = float(rel.mean()), float(np.sqrt(np.sum(rerr**2)) / rel.size)
+        rows += per + [dict(name="all", quantity=q, relative_difference=mean, relative_error=mean_err,
+                            pull=mean / mean_err, chi2_per_run=float(np.mean(pulls**2)))]
+    return pd.DataFrame(rows)
+
+
 def read_reference(folder, groups=("A", "B")) -> tuple[pd.DataFrame, dict]:
     """(points table, {group: outlet-profile Dataset}) of a paper-points folder (the shipped
     reference/paper_points/ or results/paper_points/), for the figures' overlays."""
@@ -155,4 +195,5 @@ def read_reference(folder, groups=("A", "B")) -> tuple[pd.DataFrame, dict]:
     return read_table(folder / "points.csv"), datasets
 
 
-__all__ = ["PAPER", "steady_overlaps", "fill_overlaps", "point_frame", "comparison_frame", "read_reference"]
+__all__ = ["PAPER", "COMPARED", "steady_overlaps", "fill_overlaps", "point_frame", "comparison_frame",
+           "protocol_comparison", "read_reference"]
