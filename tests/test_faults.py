@@ -1,8 +1,9 @@
 """Faults a user meets: every bad input or file ends in one line 'silodem: error: ...' and an
 exit code, never a traceback; output paths and memory are checked before any work; output
 files respect the umask.  Fault injection: kill -9 while filling and late in a discharge,
-Ctrl-C and SIGTERM, a corrupted checkpoint, a full disk (a small tmpfs, as root): no work
-lost beyond the last checkpoint, resumed runs identical to uninterrupted ones."""
+kill -9 and SIGTERM in 'silodem fill' (which keeps checkpoints), Ctrl-C and SIGTERM, a
+corrupted checkpoint, a full disk (a small tmpfs, as root): no work lost beyond the last
+checkpoint, resumed runs and fills identical to uninterrupted ones."""
 import os
 import signal
 import subprocess
@@ -285,6 +286,47 @@ def test_kill9_anywhere_resumes_to_the_same_file(spec_file, reference, tmp_path,
     assert ("resuming from" in res.stderr) == (point != "fill")
     assert not ckpt.exists()
     xr.testing.assert_identical(reference, comparable(out))
+
+
+def same_fill(a_path, b_path):
+    """Two fill files hold the same settled fill (apart from the wall time)."""
+    import numpy as np
+    from silodem.checkpoint import load_state
+    a, b = load_state(a_path, "fill"), load_state(b_path, "fill")
+    for name in ("positions", "velocities", "angular_velocities", "radii"):
+        np.testing.assert_array_equal(getattr(a.system, name), getattr(b.system, name), err_msg=name)
+    np.testing.assert_array_equal(a.species, b.species)
+    assert (a.settle_time, a.height, a.bulk_volume_fraction) == (b.settle_time, b.height, b.bulk_volume_fraction)
+
+
+def test_killed_fill_resumes_from_its_checkpoint_to_the_same_fill(spec_file, fill_file, tmp_path):
+    """'silodem fill' keeps checkpoints: kill -9 after its second one, then SIGTERM (a batch
+    system's time limit) after a later one (exit 143, one line saying what is kept); the same
+    command resumes each time and ends with the fill of an uninterrupted 'silodem fill'."""
+    out = tmp_path / "f.fill"
+    ckpt = runner.checkpoint_path(out)
+    for sig in (signal.SIGKILL, signal.SIGTERM):
+        before = ckpt.stat().st_mtime_ns if ckpt.exists() else None
+        stamps = set()
+
+        def written():
+            if ckpt.exists() and ckpt.stat().st_mtime_ns != before:
+                stamps.add(ckpt.stat().st_mtime_ns)
+            return len(stamps) >= 2
+        proc = subprocess.Popen([sys.executable, "-m", "silodem.cli", "fill", spec_file, "--out", out],
+                                stderr=subprocess.PIPE, text=True)
+        wait_for(proc, written, "two fill checkpoints")
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+        assert not out.exists() and ckpt.exists()
+        assert ("resuming from" in err) == (sig == signal.SIGTERM)
+        if sig == signal.SIGTERM:
+            line = one_line_error(subprocess.CompletedProcess(proc.args, proc.returncode, "", err), code=143)
+            assert "s of fill) is kept: run the same command again to resume" in line
+    res = cli("fill", spec_file, "--out", out)
+    assert res.returncode == 0, res.stderr
+    assert "resuming from" in res.stderr and not ckpt.exists()
+    same_fill(fill_file, out)
 
 
 def test_ctrl_c_while_filling_keeps_nothing_and_says_so(spec_file, tmp_path):

@@ -140,3 +140,26 @@ def test_shared_reference_is_refused(spec, fill_file):
     with pytest.raises(state.UnsupportedStateError, match=r"state\.species_alias is the same ndarray object "
                                                           r"as state\.species"):
         state.to_bytes("checkpoint", "", disc)
+
+
+def test_pour_resumed_from_a_saved_state_makes_the_same_fill(tmp_path):
+    """A layered fill (3 layers) saved mid-pour and resumed in a fresh object ends with the
+    same settled fill, bit for bit (apart from the wall time), as the one poured through."""
+    from silodem.silo import Pour
+
+    spec = load_spec({**SMALL, "fill": {"layers": 3}})
+    pour = Pour(spec)
+    while pour.layer < 2:
+        pour.run_chunk()
+    path = tmp_path / "pour.checkpoint"
+    save_state(path, "fill checkpoint", spec.fill_digest(), pour)
+    resumed = load_state(path, "fill checkpoint", spec.fill_digest())
+    for p in (pour, resumed):
+        while p.status != "settled":
+            p.run_chunk()
+    a, b = pour.fill(), resumed.fill()
+    a.wall_s = b.wall_s = 0.0
+    assert a.system.n_particles == spec.derived["n_particles"]
+    assert_same(a, b)
+    with pytest.raises(StateFileError, match="is a silodem fill checkpoint file, not a fill file"):
+        load_state(path, "fill")

@@ -31,7 +31,7 @@ def load_state(path, kind: str, digest: str | None = None):
         raise StateFileError(f"{kind} file {path} is a directory")
     if not path.is_file():
         raise FileNotFoundError(f"{kind} file {path} not found")
-    advice = ("delete it or start afresh with --fresh" if kind == "checkpoint"
+    advice = ("delete it or start afresh with --fresh" if kind.endswith("checkpoint")
               else "make one for this spec with 'silodem fill'")
     try:
         header, obj = state.load(path)
@@ -39,7 +39,7 @@ def load_state(path, kind: str, digest: str | None = None):
         raise StateFileError(f"{path} is not a usable silodem {kind} file: {exc}; {advice}") from None
     if header.get("kind") != kind:
         raise StateFileError(f"{path} is a silodem {header.get('kind')} file, not a {kind} file; "
-                             f"expected one written by 'silodem {'fill' if kind == 'fill' else 'run'}'")
+                             f"expected one written by 'silodem {'fill' if kind.startswith('fill') else 'run'}'")
     if digest is not None and header["digest"] != digest:
         raise StateFileError(f"{path} was made from a different run spec; {advice}")
     return obj

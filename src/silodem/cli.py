@@ -19,9 +19,10 @@ class RunFileError(ValueError):
 
 
 EPILOG = """\
-'silodem run' writes OUT.checkpoint every checkpoint.interval_wall_s (60 s) of wall time; the
-same command started again (after kill -9, Ctrl-C, a time limit) resumes from it and ends with
-the same file as an uninterrupted run (--fresh ignores it).
+'silodem run' and 'silodem fill' write OUT.checkpoint every checkpoint.interval_wall_s (60 s)
+of wall time; the same command started again (after kill -9, Ctrl-C, a time limit) resumes
+from it and ends with the same file as an uninterrupted one (--fresh ignores it; a run that
+makes its own fill checkpoints only its discharge).
 exit codes: 0 done; 2 bad input (spec, paths, files, memory) or a file that could not be
 written; 3 the simulation failed (blow-up, fill not settled); 130 interrupted (Ctrl-C)."""
 
@@ -47,8 +48,10 @@ def main(argv=None) -> int:
     _common(p)
     p.add_argument("--fill", help="settled fill made by 'silodem fill' with the same material spec")
     p.add_argument("--fresh", action="store_true", help="ignore an existing checkpoint of --out")
-    p = sub.add_parser("fill", help="make and save the settled fill of a spec")
+    p = sub.add_parser("fill", help="make and save the settled fill of a spec",
+                       epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     _common(p)
+    p.add_argument("--fresh", action="store_true", help="ignore an existing checkpoint of --out")
     p = sub.add_parser("info", help="short summary of a run file")
     p.add_argument("run", help="netCDF file written by 'silodem run'")
     p = sub.add_parser("snapshot", help="export a fill's grains to extended XYZ (OVITO, ParaView)")
@@ -122,7 +125,7 @@ def _command(args) -> None:
         set_threads(args.threads)
     progress = Progress(quiet=args.quiet)
     if args.command == "fill":
-        runner.fill(spec, args.out, progress)
+        runner.fill(spec, args.out, progress, fresh=args.fresh)
     else:
         runner.run(spec, args.out, fill_path=args.fill, progress=progress, fresh=args.fresh)
 

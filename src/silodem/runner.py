@@ -1,8 +1,9 @@
 """Run a silo discharge end to end: fill (or load one), discharge, checkpoints, output file.
 
-A run started again with the same spec and output path resumes from its checkpoint
-(``OUT.checkpoint``, written every ``checkpoint.interval_wall_s`` of wall time at a chunk
-boundary) and ends with the same result as an uninterrupted run.  Every output path and the
+A fill (``fill``) or run (``run``) started again with the same spec and output path resumes
+from its checkpoint (``OUT.checkpoint``, written every ``checkpoint.interval_wall_s`` of wall
+time at a chunk boundary) and ends with the same result as an uninterrupted one (a run that
+makes its own fill checkpoints only its discharge: make long fills with ``fill``).  Every output path and the
 memory are checked before any work; a checkpoint that cannot be written (a full disk) keeps
 the previous one and the run goes on; a final file that cannot be written leaves the finished
 state in the checkpoint where it can.  Ctrl-C or SIGTERM stops at the next chunk boundary,
@@ -19,7 +20,7 @@ from .output import build_dataset
 from .provenance import write_netcdf_atomic
 from .preflight import check_memory, check_writable
 from .progress import Progress
-from .silo import Discharge, Fill, make_fill
+from .silo import Discharge, Fill, Pour, make_fill
 from .snapshot import write_xyz
 from .spec import RunSpec
 
@@ -33,21 +34,53 @@ class OutputError(OSError):
     """A result file that could not be written after the work was done."""
 
 
-def fill(spec: RunSpec, out, progress: Progress | None = None) -> Fill:
-    """Make the settled fill of ``spec`` and save it to ``out``."""
+def fill(spec: RunSpec, out, progress: Progress | None = None, fresh=False) -> Fill:
+    """Make the settled fill of ``spec`` and save it to ``out``, with checkpoints (module doc)."""
     progress = progress or Progress(quiet=True)
+    out = pathlib.Path(out)
+    ckpt = checkpoint_path(out)
     check_writable(out, "fill file")
+    check_writable(ckpt, "checkpoint")
     check_memory(spec.derived["n_particles"])
+    if fresh:
+        ckpt.unlink(missing_ok=True)
     with Deferred() as sig:
+        saved = None                  # fill time [s] of the checkpoint on disk
+        if ckpt.exists():
+            pour = load_state(ckpt, "fill checkpoint", spec.fill_digest())
+            saved = pour.system.time
+            progress.done(f"resuming from {ckpt} at t = {saved:.4f} s of the fill")
+        else:
+            pour = Pour(spec)
+        interval = spec["checkpoint"]["interval_wall_s"]
+        last_save = time.monotonic()
         try:
-            f = make_fill(spec, Checked(progress, sig))
+            while pour.status != "settled":
+                pour.run_chunk()
+                progress.update(pour.progress_text())
+                if sig.signum is not None:
+                    saved = _checkpoint(ckpt, "fill checkpoint", spec.fill_digest(), pour, pour.system.time,
+                                        saved, progress)
+                    raise Interrupted(_kept(ckpt, saved, "fill"), sig.signum)
+                if time.monotonic() - last_save >= interval and pour.status != "settled":
+                    saved = _checkpoint(ckpt, "fill checkpoint", spec.fill_digest(), pour, pour.system.time,
+                                        saved, progress, f"; retrying in {interval:g} s")
+                    last_save = time.monotonic()
+        except Interrupted:
+            raise
         except KeyboardInterrupt:
-            raise Interrupted("a fill keeps no checkpoint: nothing is kept; the same command starts it again",
-                              sig.signum) from None
+            raise Interrupted(_kept(ckpt, saved, "fill"), sig.signum) from None
+        f = pour.fill()
         try:
             save_state(out, "fill", spec.fill_digest(), f)
         except OSError as exc:
-            raise OutputError(f"could not write the fill file {out} ({exc.strerror or exc}): the fill is lost") from None
+            try:
+                save_state(ckpt, "fill checkpoint", spec.fill_digest(), pour)
+                kept = f"the settled fill is saved in {ckpt}: fix the cause and run the same command again"
+            except OSError:
+                kept = _kept(ckpt, saved, "fill")
+            raise OutputError(f"could not write the fill file {out} ({exc.strerror or exc}); {kept}") from None
+    ckpt.unlink(missing_ok=True)
     progress.done(f"settled fill of {f.system.n_particles} grains, height {f.height:.4f} m, "
                   f"after {f.settle_time:.3f} s simulated ({f.wall_s:.1f} s wall) -> {out}")
     return f
@@ -81,7 +114,7 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
             try:
                 f = load_fill(fill_path, spec) if fill_path else make_fill(spec, Checked(progress, sig))
             except KeyboardInterrupt:
-                raise Interrupted(_kept(ckpt, None), sig.signum) from None
+                raise Interrupted(_kept(ckpt, None, "discharge", in_run_fill=True), sig.signum) from None
             disc, fill_wall_s = Discharge(spec, f), (0.0 if fill_path else f.wall_s)
         state = {"run": disc, "fill_wall_s": fill_wall_s}
         interval = spec["checkpoint"]["interval_wall_s"]
@@ -94,15 +127,16 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
                     _snapshot(disc, out, snap_every)
                 progress.update(_progress_text(disc, target))
                 if sig.signum is not None:
-                    saved = _checkpoint(ckpt, spec, state, saved, progress)
-                    raise Interrupted(_kept(ckpt, saved), sig.signum)
+                    saved = _checkpoint(ckpt, "checkpoint", spec.digest(), state, disc.t, saved, progress)
+                    raise Interrupted(_kept(ckpt, saved, "discharge"), sig.signum)
                 if time.monotonic() - last_save >= interval and disc.status == "running":
-                    saved = _checkpoint(ckpt, spec, state, saved, progress, f"; retrying in {interval:g} s")
+                    saved = _checkpoint(ckpt, "checkpoint", spec.digest(), state, disc.t, saved, progress,
+                                        f"; retrying in {interval:g} s")
                     last_save = time.monotonic()
         except Interrupted:
             raise
         except KeyboardInterrupt:
-            raise Interrupted(_kept(ckpt, saved), sig.signum) from None
+            raise Interrupted(_kept(ckpt, saved, "discharge"), sig.signum) from None
         try:
             write_netcdf_atomic(build_dataset(disc, spec, fill_wall_s), out)
         except (OSError, RuntimeError) as exc:
@@ -111,7 +145,7 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
                 kept = (f"the finished run is saved in {ckpt}: fix the cause and run the same command again "
                         "to write the file")
             except OSError:
-                kept = _kept(ckpt, saved)
+                kept = _kept(ckpt, saved, "discharge")
             raise OutputError(f"could not write the run file {out} ({getattr(exc, 'strerror', None) or exc}); "
                               f"{kept}") from None
     ckpt.unlink(missing_ok=True)
@@ -121,24 +155,27 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
     return out
 
 
-def _checkpoint(ckpt, spec: RunSpec, state: dict, saved, progress: Progress, retry: str = ""):
-    """Write the checkpoint; returns the discharge time it holds, or on failure (a full disk)
-    warns and returns ``saved``, the time of the previous one still on disk (or None)."""
+def _checkpoint(ckpt, kind: str, digest: str, obj, t: float, saved, progress: Progress, retry: str = ""):
+    """Write the checkpoint ``obj`` of simulated time t [s]; returns t, or on failure (a full
+    disk) warns and returns ``saved``, the time of the previous one still on disk (or None)."""
     try:
-        save_state(ckpt, "checkpoint", spec.digest(), state)
-        return state["run"].t
+        save_state(ckpt, kind, digest, obj)
+        return t
     except OSError as exc:
         kept = f"the previous one (t = {saved:.4f} s) is kept" if saved is not None else "none is kept yet"
         progress.warn(f"warning: could not write the checkpoint {ckpt} ({exc.strerror or exc}); {kept}{retry}")
         return saved
 
 
-def _kept(ckpt, saved) -> str:
-    """What an interrupted run leaves, and how to go on."""
+def _kept(ckpt, saved, what: str, in_run_fill=False) -> str:
+    """What an interrupted fill or discharge (``what``) leaves, and how to go on."""
+    if in_run_fill:
+        return ("no checkpoint was written yet (a run that makes its own fill checkpoints only its discharge; "
+                "'silodem fill' keeps checkpoints): the same command starts afresh")
     if saved is None:
-        return ("no checkpoint was written yet (the first comes checkpoint.interval_wall_s into the "
-                "discharge): the same command starts afresh")
-    return (f"the last checkpoint {ckpt} (t = {saved:.4f} s of discharge) is kept: run the same command "
+        return (f"no checkpoint was written yet (the first comes checkpoint.interval_wall_s into the "
+                f"{what}): the same command starts afresh")
+    return (f"the last checkpoint {ckpt} (t = {saved:.4f} s of {what}) is kept: run the same command "
             "again to resume from it")
 
 

@@ -166,58 +166,121 @@ def fill_speed_cap(values: dict, m_heavy: float) -> float:
     return values["fill"]["max_impact_overlap"] * r_small / math.sqrt(m_heavy / min(pair.kn, wall.kn))
 
 
+class Pour:
+    """A fill in the making (module doc), advanced a chunk at a time by ``run_chunk`` until
+    ``status`` is 'settled'; ``fill()`` then gives the Fill.  A Pour can be saved and resumed
+    (silodem.state), so that a long fill keeps checkpoints (silodem.runner.fill).
+
+    status: 'pouring' (layers still to insert), 'settling', 'settling with friction' (the
+    dense protocol's second settling), 'settled'."""
+
+    def __init__(self, spec: RunSpec):
+        v, d = spec.values, spec.derived
+        self.spec = spec
+        self.rng = np.random.default_rng([v["seed"], 1])
+        species = np.array([FINE] * d["n_fine"] + [COARSE] * d["n_coarse"], dtype=np.int8)
+        self.rng.shuffle(species)
+        self.species = species
+        radii = np.where(species == FINE, v["r_fine"], v["r_coarse"])
+        if v["polydispersity"] > 0:
+            p = v["polydispersity"]
+            radii = radii * np.random.default_rng([v["seed"], 3]).uniform(1 - p, 1 + p, radii.size)
+        self.radii = radii
+        self.r_max = v["r_coarse"] * (1 + v["polydispersity"])
+        #: first grain index of each layer, and the end
+        self.layer_bounds = np.array([k[0] for k in np.array_split(np.arange(radii.size),
+                                                                     min(v["fill"]["layers"], radii.size))]
+                                     + [radii.size], dtype=np.int64)
+        first = slice(0, int(self.layer_bounds[1]))
+        positions, self.phi_insert, z_top = _insertion_column(radii[first], v, 0.0, self.rng)
+        start = time.perf_counter()
+        pair, wall = contact_laws(v)
+        if v["fill"]["protocol"] == "dense":
+            pair, wall = replace(pair, mu=0.0), replace(wall, mu=0.0)
+        # the time step and Verlet skin of the whole fill (a first layer may lack the lightest grains)
+        masses = 4.0 / 3.0 * np.pi * radii**3 * v["density"]
+        dt = v["dt_fraction"] * shortest_contact_time(masses, pair, wall)
+        self.system = System(positions, radii[first], v["density"], contact=pair, wall_contact=wall,
+                             walls=[Cylinder(v["silo_radius"]), OrificePlate(orifice_radius=0.0)],
+                             gravity=(0.0, 0.0, -v["gravity"]), dt=dt, skin=0.2 * float(radii.min()))
+        self.v_cap = fill_speed_cap(v, float(masses.max()))
+        self.steps = max(1, min(v["chunk_steps"], int(0.25 * self.v_cap / (v["gravity"] * self.system.dt))))
+        self.ke_limit = v["fill"]["ke_threshold"] * float(masses.mean()) * v["gravity"] * float(radii.mean())
+        self.ke = math.inf
+        self.layer = 1                   # layers inserted
+        self.height = z_top              # insertion height [m] of the last layer
+        self.t_min = math.sqrt(2 * z_top / v["gravity"])
+        self.t_give_up = self.height * 4 / self.v_cap
+        self.status = "pouring" if self.layer < self.n_layers else "settling"
+        self.wall_s = time.perf_counter() - start
+
+    @property
+    def n_layers(self) -> int:
+        return self.layer_bounds.size - 1
+
+    def run_chunk(self) -> None:
+        """Advance one chunk: step with the speed cap; insert the next layer once the last
+        has landed; once all are in, settle (and, dense protocol, settle again with the
+        spec's friction)."""
+        start, sim, v = time.perf_counter(), self.system, self.spec.values
+        _capped_chunk(sim, v, self.steps, self.v_cap)
+        if self.status == "pouring":
+            last = np.arange(self.layer_bounds[self.layer - 1], self.layer_bounds[self.layer])
+            # landed: half its grains slower than v_cap / 10 (or it had the time to fall its
+            # height four times over at v_cap: soft grains ring long after landing)
+            if np.median(np.linalg.norm(sim.velocities[last], axis=1)) < 0.1 * self.v_cap \
+                    or sim.time >= self.t_give_up:
+                self._insert_next_layer()
+            elif sim.time > v["fill"]["max_time"]:
+                raise RuntimeError(f"the fill's layer {self.layer} of {self.n_layers} did not land within "
+                                   f"fill.max_time = {v['fill']['max_time']} s")
+        else:
+            self.ke = sim.kinetic_energy() / sim.n_particles
+            if sim.time > self.t_min and self.ke < self.ke_limit:
+                if self.status == "settling" and v["fill"]["protocol"] == "dense":
+                    sim.set_contact(*contact_laws(v))
+                    self.t_min = sim.time + math.sqrt(4 * self.r_max / v["gravity"])
+                    self.status = "settling with friction"
+                else:
+                    self.status = "settled"
+            elif sim.time > v["fill"]["max_time"]:
+                raise RuntimeError(f"the fill did not settle within fill.max_time = {v['fill']['max_time']} s "
+                                   f"(KE per grain {self.ke:.3e} J, threshold {self.ke_limit:.3e} J)")
+        self.wall_s += time.perf_counter() - start
+
+    def _insert_next_layer(self) -> None:
+        sim, v = self.system, self.spec.values
+        layer = slice(int(self.layer_bounds[self.layer]), int(self.layer_bounds[self.layer + 1]))
+        bottom = float(np.max(sim.positions[:, 2] + sim.radii))
+        pos, phi, top = _insertion_column(self.radii[layer], v, bottom, self.rng)
+        sim.add_particles(pos, self.radii[layer], v["density"], (0.0, 0.0, -self.v_cap))
+        self.layer += 1
+        self.phi_insert, self.height = min(self.phi_insert, phi), top - bottom
+        self.t_min = sim.time + math.sqrt(2 * self.height / v["gravity"])
+        self.t_give_up = sim.time + 4 * self.height / self.v_cap
+        if self.layer == self.n_layers:
+            self.status = "settling"
+
+    def progress_text(self) -> str:
+        t = self.system.time
+        if self.status == "pouring":
+            return f"fill: layer {self.layer} of {self.n_layers} landing, t={t:.3f} s"
+        friction = " (frictionless)" if self.status == "settling" and self.spec["fill"]["protocol"] == "dense" \
+            and self.spec["contact"]["mu"] > 0 else ""
+        return f"fill{friction} t={t:.3f} s KE/grain={self.ke:.2e} J (target {self.ke_limit:.1e})"
+
+    def fill(self) -> Fill:
+        return Fill(self.spec, self.system, self.species, self.system.time, self.wall_s, self.phi_insert)
+
+
 def make_fill(spec: RunSpec, progress=None) -> Fill:
     """Insert the grains at random in the closed silo and let them settle (module doc)."""
-    v, d = spec.values, spec.derived
-    rng = np.random.default_rng([v["seed"], 1])
-    species = np.array([FINE] * d["n_fine"] + [COARSE] * d["n_coarse"], dtype=np.int8)
-    rng.shuffle(species)
-    radii = np.where(species == FINE, v["r_fine"], v["r_coarse"])
-    if v["polydispersity"] > 0:
-        p = v["polydispersity"]
-        radii = radii * np.random.default_rng([v["seed"], 3]).uniform(1 - p, 1 + p, radii.size)
-    rs, rc = v["silo_radius"], v["r_coarse"] * (1 + v["polydispersity"])     # largest radius
-    layers = np.array_split(np.arange(radii.size), min(v["fill"]["layers"], radii.size))
-    positions, phi_insert, z_top = _insertion_column(radii[layers[0]], v, 0.0, rng)
-    start = time.perf_counter()
-    pair, wall = contact_laws(v)
-    dense = v["fill"]["protocol"] == "dense"
-    pour_pair, pour_wall = (replace(pair, mu=0.0), replace(wall, mu=0.0)) if dense else (pair, wall)
-    # the time step and Verlet skin of the whole fill (a first layer may lack the lightest grains)
-    masses = 4.0 / 3.0 * np.pi * radii**3 * v["density"]
-    dt = v["dt_fraction"] * shortest_contact_time(masses, pour_pair, pour_wall)
-    sim = System(positions, radii[layers[0]], v["density"], contact=pour_pair, wall_contact=pour_wall,
-                 walls=[Cylinder(rs), OrificePlate(orifice_radius=0.0)],
-                 gravity=(0.0, 0.0, -v["gravity"]), dt=dt, skin=0.2 * float(radii.min()))
-    m_mean, r_mean = float(masses.mean()), float(radii.mean())
-    v_cap = fill_speed_cap(v, float(masses.max()))
-    steps = max(1, min(v["chunk_steps"], int(0.25 * v_cap / (v["gravity"] * sim.dt))))
-    ke_limit = v["fill"]["ke_threshold"] * m_mean * v["gravity"] * r_mean
-    t_min = math.sqrt(2 * z_top / v["gravity"])
-    last, height = layers[0], z_top
-    for n, layer in enumerate(layers[1:], start=2):
-        # the layer before has landed: half its grains are slower than v_cap / 10 (or it had
-        # the time to fall its height four times over at v_cap: soft grains ring long after)
-        t_give_up = sim.time + 4 * height / v_cap
-        while sim.time < t_give_up:
-            _capped_chunk(sim, v, steps, v_cap)
-            if np.median(np.linalg.norm(sim.velocities[last], axis=1)) < 0.1 * v_cap:
-                break
-            if progress:
-                progress.update(f"fill: layer {n - 1} of {len(layers)} landing, t={sim.time:.3f} s")
-            if sim.time > v["fill"]["max_time"]:
-                raise RuntimeError(f"the fill's layer {n - 1} of {len(layers)} did not land within "
-                                   f"fill.max_time = {v['fill']['max_time']} s")
-        bottom = float(np.max(sim.positions[:, 2] + sim.radii))
-        pos, phi, top = _insertion_column(radii[layer], v, bottom, rng)
-        last = sim.add_particles(pos, radii[layer], v["density"], (0.0, 0.0, -v_cap))
-        phi_insert, height = min(phi_insert, phi), top - bottom
-        t_min = sim.time + math.sqrt(2 * height / v["gravity"])
-    _settle(sim, v, steps, v_cap, ke_limit, t_min, progress)
-    if dense:
-        sim.set_contact(pair, wall)
-        _settle(sim, v, steps, v_cap, ke_limit, sim.time + math.sqrt(4 * rc / v["gravity"]), progress)
-    return Fill(spec, sim, species, sim.time, time.perf_counter() - start, phi_insert)
+    pour = Pour(spec)
+    while pour.status != "settled":
+        pour.run_chunk()
+        if progress:
+            progress.update(pour.progress_text())
+    return pour.fill()
 
 
 def _insertion_column(radii, v: dict, z_bottom: float, rng):
@@ -244,21 +307,6 @@ def _capped_chunk(sim: System, v: dict, steps: int, v_cap: float) -> None:
     sim.step(steps)
     sim.limit_speed(v_cap)
     check_state(sim, v["checks"]["max_overlap_fraction"])
-
-
-def _settle(sim: System, v: dict, steps: int, v_cap: float, ke_limit: float, t_min: float, progress) -> None:
-    """Step with the fill's speed cap until t > t_min [s] and KE per grain < ke_limit [J]."""
-    friction = "" if sim.contact.mu > 0 or v["contact"]["mu"] == 0 else " (frictionless)"
-    while True:
-        _capped_chunk(sim, v, steps, v_cap)
-        ke = sim.kinetic_energy() / sim.n_particles
-        if progress:
-            progress.update(f"fill{friction} t={sim.time:.3f} s KE/grain={ke:.2e} J (target {ke_limit:.1e})")
-        if sim.time > t_min and ke < ke_limit:
-            return
-        if sim.time > v["fill"]["max_time"]:
-            raise RuntimeError(f"the fill did not settle within fill.max_time = {v['fill']['max_time']} s "
-                               f"(KE per grain {ke:.3e} J, threshold {ke_limit:.3e} J)")
 
 
 def check_state(sim: System, max_overlap_fraction: float) -> None:

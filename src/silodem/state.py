@@ -24,7 +24,7 @@ VERSION = 1
 HEADER = "HEADER"
 
 #: Classes saved as their vars() and restored without calling __init__ (module, name).
-CLASSES = {"System": "silodem.system", "Fill": "silodem.silo", "Discharge": "silodem.silo"}
+CLASSES = {"System": "silodem.system", "Fill": "silodem.silo", "Discharge": "silodem.silo", "Pour": "silodem.silo"}
 #: Frozen dataclasses saved the same way (module, name).
 DATACLASSES = {"ContactParams": "silodem.params", "Plane": "silodem.walls", "Cylinder": "silodem.walls",
                "OrificePlate": "silodem.walls", "RunSpec": "silodem.spec"}
