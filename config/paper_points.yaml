@@ -43,10 +43,12 @@ points:                         # the paper's ten: one orifice per case, its fiv
       orifice_radius: 0.075
       silo_radius: 0.161
       # The paper's four silo diameters (1.29 m) is out of reach of its soft grains (k_n d /
-      # (m g) = 62 for the coarse): a 0.3 m fill (sized at phi = 0.6; it settles to 0.25 m,
-      # 1.7 orifice diameters, at phi = 0.70, compressed) already has fine grains overlapping
-      # by 0.61 r_f (README: measured; the blow-up guard is 0.8 r_f)
-      fill_height: 0.3
+      # (m g) = 62 for the coarse): a 0.3 m fill already has fine grains overlapping by 0.61
+      # r_f when settled, and at chi_f = 0.06 a fine grain pressed onto the plate outside the
+      # orifice once the flow starts passed the blow-up guard, 0.84 r_f 0.59 s after opening
+      # (and 0.90 r_f at 2.6 s with the guard at 0.9).  A 0.2 m fill (sized at phi = 0.6; it
+      # settles to 0.175 m, 1.2 orifice diameters) runs every chi_f (README: measured)
+      fill_height: 0.2
       # bins of 0.12 s hold >= 100 crossings of the pure coarse grains (830 per second)
       discharge: {transient_rate_bin: 0.12, max_time: 12.0}
       # bulk probes every 20 ms (>= 80 samples in every steady window).  Measured at
@@ -54,18 +56,13 @@ points:                         # the paper's ten: one orifice per case, its fiv
       # against 68.9 +- 0.8 kg/s from the same start) at no higher CPU cost per simulated
       # second (15 against 19 s): not a speed lever, the engine's own cost dominates here
       probes: {interval: 0.02}
-      # the blow-up guard at 0.9 r_f: the fines' overlaps under coarse grains (above) and, once
-      # the flow starts, a fine grain pressed onto the plate outside the orifice at 0.84 r_f
-      # (chi_f = 0.06, 0.59 s after opening; measured, it stopped the run at the 0.8 used
-      # before).  Not a numerical blow-up: the soft grains' model far outside its range,
-      # reported per run (points.csv: overlaps)
-      checks: {max_overlap_fraction: 0.9}
+      checks: {max_overlap_fraction: 0.8}  # the fines' overlaps under coarse grains (above)
 extra:                          # beside the ten, at one chi_f of case B: its fill height and softness
   B_fill_low:
-    label: case B, fill height 0.15 m
+    label: case B, fill height 0.1 m
     point: B                    # the spec of this point, with the keys below merged over it
     chi_f: 0.16
-    spec: {fill_height: 0.15}
+    spec: {fill_height: 0.1}
   B_stiff:
     # k_n d / (m g) of case A's coarse grains (18,000; case B's: 62): k_n x 289.4 =
     # (rho_B / rho_A) (r_cB / r_cA)^2; k_t = 2/7 k_n; gamma_n, gamma_t x sqrt(289.4) keep the

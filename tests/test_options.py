@@ -177,7 +177,7 @@ def test_layered_fill_pours_each_layer_above_the_grains_in_and_packs_as_the_one_
     0.03, height within 5 %).  In this short column the one-shot fill's lowest grains land
     slower than the cap and every layered grain at it, so the layered slab packs a little
     closer: +0.0005 to +0.020 over seeds 2-5 (measured); in the paper's tall columns both
-    land at the cap (+0.004 at 19,000 grains, 0.26 m)."""
+    land at the cap (+0.004 at 19,000 grains, 0.26 m, layers at fixed times)."""
     from silodem import silo
 
     spec = load_spec({**SMALL_FILL, "fill": {"layers": 4}})
