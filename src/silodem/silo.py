@@ -72,7 +72,7 @@ import numpy as np
 
 from .insertion import first_free_candidate, random_fill
 from .spec import SIZING_PACKING_FRACTION, RunSpec, contact_laws
-from .system import System, shortest_contact_time
+from .system import System, shortest_contact_time, sphere_masses
 from .walls import Cylinder, OrificePlate
 
 FINE, COARSE = 0, 1
@@ -198,7 +198,7 @@ class Pour:
         if v["fill"]["protocol"] == "dense":
             pair, wall = replace(pair, mu=0.0), replace(wall, mu=0.0)
         # the time step and Verlet skin of the whole fill (a first layer may lack the lightest grains)
-        masses = 4.0 / 3.0 * np.pi * radii**3 * v["density"]
+        masses = sphere_masses(radii, v["density"])
         dt = v["dt_fraction"] * shortest_contact_time(masses, pair, wall)
         self.system = System(positions, radii[first], v["density"], contact=pair, wall_contact=wall,
                              walls=[Cylinder(v["silo_radius"]), OrificePlate(orifice_radius=0.0)],
@@ -208,9 +208,7 @@ class Pour:
         self.ke_limit = v["fill"]["ke_threshold"] * float(masses.mean()) * v["gravity"] * float(radii.mean())
         self.ke = math.inf
         self.layer = 1                   # layers inserted
-        self.height = z_top              # insertion height [m] of the last layer
-        self.t_min = math.sqrt(2 * z_top / v["gravity"])
-        self.t_give_up = self.height * 4 / self.v_cap
+        self._layer_inserted(z_top)
         self.status = "pouring" if self.layer < self.n_layers else "settling"
         self.wall_s = time.perf_counter() - start
 
@@ -255,11 +253,18 @@ class Pour:
         pos, phi, top = _insertion_column(self.radii[layer], v, bottom, self.rng)
         sim.add_particles(pos, self.radii[layer], v["density"], (0.0, 0.0, -self.v_cap))
         self.layer += 1
-        self.phi_insert, self.height = min(self.phi_insert, phi), top - bottom
-        self.t_min = sim.time + math.sqrt(2 * self.height / v["gravity"])
-        self.t_give_up = sim.time + 4 * self.height / self.v_cap
+        self.phi_insert = min(self.phi_insert, phi)
+        self._layer_inserted(top - bottom)
         if self.layer == self.n_layers:
             self.status = "settling"
+
+    def _layer_inserted(self, height: float) -> None:
+        """The clocks of a layer just inserted, ``height`` [m] high: settled no earlier than
+        its free fall (t_min), landed at the latest after four falls at v_cap (t_give_up)."""
+        t = self.system.time
+        self.height = height
+        self.t_min = t + math.sqrt(2 * height / self.spec["gravity"])
+        self.t_give_up = t + 4 * height / self.v_cap
 
     def progress_text(self) -> str:
         t = self.system.time

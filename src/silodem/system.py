@@ -59,6 +59,19 @@ def _positive(name, value, n):
     return a
 
 
+def sphere_masses(radii, densities):
+    """Masses [kg] of spheres of ``radii`` [m] and ``densities`` [kg/m^3] (arrays or scalars)."""
+    return 4.0 / 3.0 * math.pi * radii**3 * densities
+
+
+def _scalars(rad, mass) -> np.ndarray:
+    """The per-particle scalar rows (N_SCALARS, N): radius, mass, inverse mass and inertia."""
+    scal = np.empty((N_SCALARS, rad.size))
+    scal[RADIUS], scal[MASS] = rad, mass
+    scal[INV_MASS], scal[INV_INERTIA] = 1.0 / mass, 1.0 / (0.4 * mass * rad**2)
+    return scal
+
+
 def shortest_contact_time(mass, contact: ContactParams, wall_contact: ContactParams) -> float:
     """Shortest contact time [s] among particles of masses ``mass`` (N,) [kg]: the lightest
     pair (reduced mass) under ``contact``, the lightest particle against a wall."""
@@ -116,7 +129,7 @@ class System:
         self.contact = contact
         self.wall_contact = wall_contact
         self.gravity = g
-        mass = 4.0 / 3.0 * math.pi * rad**3 * rho
+        mass = sphere_masses(rad, rho)
         self.min_contact_time = self._min_contact_time(mass)
         self.dt = self._check_dt(dt, dt_fraction)
         if skin is None:
@@ -140,11 +153,7 @@ class System:
         self._omg = np.ascontiguousarray(omg.T)
         self._frc = np.zeros((3, n))
         self._trq = np.zeros((3, n))
-        self._scal = np.empty((N_SCALARS, n))
-        self._scal[RADIUS] = rad
-        self._scal[MASS] = mass
-        self._scal[INV_MASS] = 1.0 / mass
-        self._scal[INV_INERTIA] = 1.0 / (0.4 * mass * rad**2)
+        self._scal = _scalars(rad, mass)
         self._ids = np.arange(n, dtype=np.int64)
         self._xref = self._pos.copy()
         self._zprev = self._pos[2].copy()
@@ -356,7 +365,7 @@ class System:
         rad = _positive("radii", radii, k)
         rho = _positive("densities", densities, k)
         vel = _vectors("velocity", velocity, 1).T
-        mass = 4.0 / 3.0 * math.pi * rad**3 * rho
+        mass = sphere_masses(rad, rho)
         tc = self._min_contact_time(np.concatenate([self._scal[MASS], mass]))
         if self.dt > MAX_DT_FRACTION * tc:
             raise ValueError(f"dt={self.dt:.4e} s is larger than the safe limit {MAX_DT_FRACTION} x t_c = "
@@ -365,15 +374,12 @@ class System:
         n = self.n_particles
         self.min_contact_time = tc
         self._cell_size = max(self._cell_size, 2.0 * float(rad.max()) + self.skin)
-        scal = np.empty((N_SCALARS, k))
-        scal[RADIUS], scal[MASS] = rad, mass
-        scal[INV_MASS], scal[INV_INERTIA] = 1.0 / mass, 1.0 / (0.4 * mass * rad**2)
         self._pos = np.ascontiguousarray(np.hstack([self._pos, pos.T]))
         self._vel = np.ascontiguousarray(np.hstack([self._vel, np.repeat(vel, k, axis=1)]))
         self._omg = np.ascontiguousarray(np.hstack([self._omg, np.zeros((3, k))]))
         self._frc = np.ascontiguousarray(np.hstack([self._frc, mass * self.gravity[:, None]]))
         self._trq = np.ascontiguousarray(np.hstack([self._trq, np.zeros((3, k))]))
-        self._scal = np.ascontiguousarray(np.hstack([self._scal, scal]))
+        self._scal = np.ascontiguousarray(np.hstack([self._scal, _scalars(rad, mass)]))
         self._ids = np.concatenate([self._ids, np.arange(n, n + k, dtype=np.int64)])
         self._xref = self._pos.copy()
         self._zprev = self._pos[2].copy()
