@@ -52,24 +52,13 @@ def fill(spec: RunSpec, out, progress: Progress | None = None, fresh=False) -> F
             progress.done(f"resuming from {ckpt} at t = {saved:.4f} s of the fill")
         else:
             pour = Pour(spec)
-        interval = spec["checkpoint"]["interval_wall_s"]
-        last_save = time.monotonic()
-        try:
-            while pour.status != "settled":
-                pour.run_chunk()
-                progress.update(pour.progress_text())
-                if sig.signum is not None:
-                    saved = _checkpoint(ckpt, "fill checkpoint", spec.fill_digest(), pour, pour.system.time,
-                                        saved, progress)
-                    raise Interrupted(_kept(ckpt, saved, "fill"), sig.signum)
-                if time.monotonic() - last_save >= interval and pour.status != "settled":
-                    saved = _checkpoint(ckpt, "fill checkpoint", spec.fill_digest(), pour, pour.system.time,
-                                        saved, progress, f"; retrying in {interval:g} s")
-                    last_save = time.monotonic()
-        except Interrupted:
-            raise
-        except KeyboardInterrupt:
-            raise Interrupted(_kept(ckpt, saved, "fill"), sig.signum) from None
+
+        def chunk():
+            pour.run_chunk()
+            progress.update(pour.progress_text())
+
+        saved = _advance(chunk, lambda: pour.status != "settled", lambda: pour.system.time, pour,
+                         (ckpt, "fill checkpoint", spec.fill_digest()), "fill", spec, sig, progress, saved)
         f = pour.fill()
         try:
             save_state(out, "fill", spec.fill_digest(), f)
@@ -117,26 +106,16 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
                 raise Interrupted(_kept(ckpt, None, "discharge", in_run_fill=True), sig.signum) from None
             disc, fill_wall_s = Discharge(spec, f), (0.0 if fill_path else f.wall_s)
         state = {"run": disc, "fill_wall_s": fill_wall_s}
-        interval = spec["checkpoint"]["interval_wall_s"]
-        last_save = time.monotonic()
         target = spec["discharge"]["steady_crossings"]
-        try:
-            while disc.status == "running":
-                disc.run_chunk()
-                if snap_every and disc.t >= disc.next_snapshot:
-                    _snapshot(disc, out, snap_every)
-                progress.update(_progress_text(disc, target))
-                if sig.signum is not None:
-                    saved = _checkpoint(ckpt, "checkpoint", spec.digest(), state, disc.t, saved, progress)
-                    raise Interrupted(_kept(ckpt, saved, "discharge"), sig.signum)
-                if time.monotonic() - last_save >= interval and disc.status == "running":
-                    saved = _checkpoint(ckpt, "checkpoint", spec.digest(), state, disc.t, saved, progress,
-                                        f"; retrying in {interval:g} s")
-                    last_save = time.monotonic()
-        except Interrupted:
-            raise
-        except KeyboardInterrupt:
-            raise Interrupted(_kept(ckpt, saved, "discharge"), sig.signum) from None
+
+        def chunk():
+            disc.run_chunk()
+            if snap_every and disc.t >= disc.next_snapshot:
+                _snapshot(disc, out, snap_every)
+            progress.update(_progress_text(disc, target))
+
+        saved = _advance(chunk, lambda: disc.status == "running", lambda: disc.t, state,
+                         (ckpt, "checkpoint", spec.digest()), "discharge", spec, sig, progress, saved)
         try:
             write_netcdf_atomic(build_dataset(disc, spec, fill_wall_s), out)
         except (OSError, RuntimeError) as exc:
@@ -153,6 +132,32 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
                   f"t = {disc.t:.4f} s, {disc.sim.n_particles * disc.steps_run / max(disc.wall_s, 1e-9):.3g} "
                   f"particle-steps/s -> {out}")
     return out
+
+
+def _advance(chunk, running, sim_time, obj, where, what: str, spec: RunSpec, sig, progress: Progress, saved):
+    """Call ``chunk()`` while ``running()``, saving ``obj`` to ``where`` = (checkpoint path, kind,
+    digest) every ``checkpoint.interval_wall_s`` of wall time and, on a signal, once more before
+    raising Interrupted (Ctrl-C: Interrupted saying what is kept).  ``sim_time()`` is the
+    simulated time [s] of the ``what`` (fill or discharge); ``saved`` that of the checkpoint on
+    disk (None: none), returned updated."""
+    ckpt, kind, digest = where
+    interval = spec["checkpoint"]["interval_wall_s"]
+    last_save = time.monotonic()
+    try:
+        while running():
+            chunk()
+            if sig.signum is not None:
+                saved = _checkpoint(ckpt, kind, digest, obj, sim_time(), saved, progress)
+                raise Interrupted(_kept(ckpt, saved, what), sig.signum)
+            if time.monotonic() - last_save >= interval and running():
+                saved = _checkpoint(ckpt, kind, digest, obj, sim_time(), saved, progress,
+                                    f"; retrying in {interval:g} s")
+                last_save = time.monotonic()
+    except Interrupted:
+        raise
+    except KeyboardInterrupt:
+        raise Interrupted(_kept(ckpt, saved, what), sig.signum) from None
+    return saved
 
 
 def _checkpoint(ckpt, kind: str, digest: str, obj, t: float, saved, progress: Progress, retry: str = ""):
