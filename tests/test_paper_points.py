@@ -247,32 +247,33 @@ def test_shipped_reduction_structure_and_provenance():
         assert word in readme, word
 
 
-
 def test_shipped_layered_fill_comparison_is_its_own_reduction():
     """reference/paper_points/layered_fill_A/: the five case-A runs of the current config
     (layered fill), completed with >= 5000 steady crossings, each with its git revision; the
     shipped comparison is protocol_comparison of that table against one_shot_fill/, and the
     rows it shares with regeneration_partial/ (the same runs made by other revisions) hold the
     same crossings."""
+    from siloflow.io import read_table
     from siloflow.paper_points import COMPARED, protocol_comparison
 
     folder = REF / "layered_fill_A"
-    points = pd.read_csv(folder / "points.csv", comment="#")
+    points = read_table(folder / "points.csv")
     config = yaml.safe_load((ROOT / "config/paper_points.yaml").read_text())
     assert list(points.name) == [r["name"] for r in paper_points_table(config) if r["group"] == "A"]
     assert set(points.status) == {"completed"} and (points.steady_crossings >= 5000).all()
     assert all(len(g) == 40 for g in points.git_revision)
     assert (folder / "points.csv").read_text().startswith("# silodem_version")
-    baseline = pd.read_csv(REF / "one_shot_fill/points.csv", comment="#")
-    shipped = pd.read_csv(folder / "comparison_one_shot_fill.csv", comment="#")
+    baseline = read_table(REF / "one_shot_fill/points.csv")
+    shipped = read_table(folder / "comparison_one_shot_fill.csv")
     pd.testing.assert_frame_equal(shipped, protocol_comparison(points, baseline, groups=["A"]),
                                   check_dtype=False, rtol=1e-9)
-    earlier = pd.read_csv(REF / "regeneration_partial/points.csv", comment="#").set_index("name")
+    earlier = read_table(REF / "regeneration_partial/points.csv").set_index("name")
     shared = points.set_index("name").loc[[n for n in points.name if n in earlier.index]]
     assert len(shared) == 3
     assert (shared.W.values == earlier.loc[shared.index, "W"].values).all()   # the same crossings
     for q in COMPARED:      # the profile fits to the optimiser's precision
         np.testing.assert_allclose(shared[q].values, earlier.loc[shared.index, q].values, rtol=1e-6, err_msg=q)
+
 
 def test_figures_overlay_the_shipped_points(tmp_path):
     """Figs. 2, 5-8 build from the shipped reduction alone; Fig. 7's stars are the ten points'

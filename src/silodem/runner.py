@@ -58,7 +58,8 @@ def fill(spec: RunSpec, out, progress: Progress | None = None, fresh=False) -> F
             progress.update(pour.progress_text())
 
         saved = _advance(chunk, lambda: pour.status != "settled", lambda: pour.system.time, pour,
-                         (ckpt, "fill checkpoint", spec.fill_digest()), "fill", spec, sig, progress, saved)
+                         (ckpt, "fill checkpoint", spec.fill_digest()), "fill",
+                         spec["checkpoint"]["interval_wall_s"], sig, progress, saved)
         f = pour.fill()
         try:
             save_state(out, "fill", spec.fill_digest(), f)
@@ -115,7 +116,8 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
             progress.update(_progress_text(disc, target))
 
         saved = _advance(chunk, lambda: disc.status == "running", lambda: disc.t, state,
-                         (ckpt, "checkpoint", spec.digest()), "discharge", spec, sig, progress, saved)
+                         (ckpt, "checkpoint", spec.digest()), "discharge",
+                         spec["checkpoint"]["interval_wall_s"], sig, progress, saved)
         try:
             write_netcdf_atomic(build_dataset(disc, spec, fill_wall_s), out)
         except (OSError, RuntimeError) as exc:
@@ -134,14 +136,13 @@ def run(spec: RunSpec, out, fill_path=None, progress: Progress | None = None, fr
     return out
 
 
-def _advance(chunk, running, sim_time, obj, where, what: str, spec: RunSpec, sig, progress: Progress, saved):
+def _advance(chunk, running, sim_time, obj, where, what: str, interval: float, sig, progress: Progress, saved):
     """Call ``chunk()`` while ``running()``, saving ``obj`` to ``where`` = (checkpoint path, kind,
-    digest) every ``checkpoint.interval_wall_s`` of wall time and, on a signal, once more before
+    digest) every ``interval`` [s] of wall time and, on a signal, once more before
     raising Interrupted (Ctrl-C: Interrupted saying what is kept).  ``sim_time()`` is the
     simulated time [s] of the ``what`` (fill or discharge); ``saved`` that of the checkpoint on
     disk (None: none), returned updated."""
     ckpt, kind, digest = where
-    interval = spec["checkpoint"]["interval_wall_s"]
     last_save = time.monotonic()
     try:
         while running():
