@@ -396,11 +396,12 @@ def test_full_disk_keeps_the_previous_checkpoint(spec_file, reference, tmp_path)
             def update(self, text, force=False):
                 if ckpt.exists() and not filler.exists():
                     self.first = ckpt.read_bytes()
-                    with open(filler, "wb") as f:
+                    # Unbuffered, so that no bytes wait in a buffer for close() to flush onto
+                    # the full disk (a buffered writer raised ENOSPC again on close in CI).
+                    with open(filler, "wb", buffering=0) as f:
                         try:
-                            while True:
-                                f.write(bytes(1 << 16))
-                                f.flush()
+                            while f.write(bytes(1 << 16)):
+                                pass
                         except OSError:
                             pass
 
