@@ -13,7 +13,7 @@ import yaml
 
 from silodem.campaign import paper_points_table
 from silodem.silo import steady_window_start
-from silodem.spec import SpecError, load_spec
+from silodem.spec import DEFAULTS, SpecError, load_spec
 from workflow_copy import ROOT, copy_checkout, dry_run_jobs
 
 CONFIG = yaml.safe_load((ROOT / "config/paper_points.yaml").read_text())
@@ -116,20 +116,26 @@ def test_config_holds_the_paper_s_ten_simulations():
     a1 = load_spec(next(r["spec"] for r in rows if r["name"] == "A_chi1_s1"))
     assert a1.derived["n_particles"] == pytest.approx(1.2e5, rel=0.01)
     assert a1["fill_height"] == pytest.approx(4 * 2 * a1["silo_radius"], rel=0.001)
-    stiff = load_spec(next(r["spec"] for r in rows if r["group"] == "B_stiff"))
-    soft = load_spec(next(r["spec"] for r in rows if r["group"] == "B" and r["chi_f"] == 0.16))
+    # case B's ten-point grains are stiffened so that k_n d / (m g) of its coarse grains is
+    # case A's; the paper's own contact (silodem.spec.DEFAULTS) runs beside them as B_soft*
+    stiff = load_spec(next(r["spec"] for r in rows if r["name"] == "B_chi0.16_s1"))
+    soft = load_spec(next(r["spec"] for r in rows if r["group"] == "B_soft"))
+    assert {k: soft["contact"][k] for k in DEFAULTS["contact"]} == DEFAULTS["contact"]
     m_c = stiff["density"] * 4 / 3 * math.pi * stiff["r_coarse"] ** 3
     a0 = load_spec(next(r["spec"] for r in rows if r["name"] == "A_chi0_s1"))
     m_a = a0["density"] * 4 / 3 * math.pi * a0["r_coarse"] ** 3
-    # k_n d / (m g) of the stiff case-B coarse grains equals case A's
     assert stiff["contact"]["kn"] * 2 * stiff["r_coarse"] / m_c == pytest.approx(
         a0["contact"]["kn"] * 2 * a0["r_coarse"] / m_a, rel=0.001)
     assert stiff["contact"]["kt"] == pytest.approx(2 / 7 * stiff["contact"]["kn"], rel=1e-6)
     ratio = math.sqrt(stiff["contact"]["kn"] / soft["contact"]["kn"])
     for k in ("gamma_n", "gamma_t"):
         assert stiff["contact"][k] == pytest.approx(soft["contact"][k] * ratio, rel=0.001)
-    assert {k: v for k, v in stiff.values.items() if k != "contact"} == \
-        {k: v for k, v in soft.values.items() if k != "contact"}
+    assert {k: v for k, v in stiff.values.items() if k not in ("contact", "checks")} == \
+        {k: v for k, v in soft.values.items() if k not in ("contact", "checks")}
+    # every case-B point but the fill-height ones fills to the same height
+    heights = {r["group"]: r["spec"]["fill_height"] for r in rows if r["point"] == "B"}
+    assert heights.pop("B_fill_high") > 2 * 1.2 * stiff["silo_radius"] > heights.pop("B_soft_fill_low")
+    assert set(heights.values()) == {stiff["fill_height"]}
 
 
 def test_paper_points_table_names_bad_entries():
