@@ -207,7 +207,8 @@ def test_tiny_campaign_end_to_end(tmp_path):
         with xr.open_dataset(out / f"points_{g}.nc") as ds:
             assert "V" in ds and "phi" in ds and ds.sizes["chi_f"] == len(points[points.group == g])
             assert "analysis_git_revision" in ds.attrs
-    assert (out / "points.csv").read_text().startswith("# silodem_version:")
+    head = (out / "points.csv").read_text()
+    assert head.startswith("# silodem_version:") and "\n# machine: " in head and "\n# created: 20" in head
     pp = read_reference(out)
     fig = figures.fig7(tmp_path / "fig7.pdf", None, {}, paper_points=pp)
     stars = [ln for ax in fig.axes for ln in ax.lines if ln.get_marker() == "*"]
