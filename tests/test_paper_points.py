@@ -282,6 +282,34 @@ def test_shipped_layered_fill_comparison_is_its_own_reduction():
         np.testing.assert_allclose(shared[q].values, earlier.loc[shared.index, q].values, rtol=1e-6, err_msg=q)
 
 
+def test_shipped_case_B_is_the_config_s_case_B():
+    """reference/paper_points/case_B/: one row per case-B run of config/paper_points.yaml, each
+    completed with >= 5000 steady crossings; provenance (git revision, machine, date) on top;
+    its comparison is comparison_frame of its points; one profile dataset per group; and the
+    reason for stiffening case B's grains, in its data: the stiff fills overlap by less than
+    0.05 of the smaller radius and pack below random close packing, the paper's k_n by more
+    than 0.2 and, at the ten points' fill height, above it (phi_B > 0.64)."""
+    from siloflow.io import read_table
+    from siloflow.paper_points import comparison_frame
+
+    folder = REF / "case_B"
+    points = read_table(folder / "points.csv")
+    assert list(points.name) == [r["name"] for r in paper_points_table(CONFIG) if r["point"] == "B"]
+    assert set(points.status) == {"completed"} and (points.steady_crossings >= 5000).all()
+    head = (folder / "points.csv").read_text()
+    for key in ("git_revision", "config", "machine", "created"):
+        assert f"\n# {key}: " in head, key
+    pd.testing.assert_frame_equal(read_table(folder / "comparison.csv"), comparison_frame(points),
+                                  check_dtype=False, rtol=1e-9)
+    for group, rows in points.groupby("group"):
+        with xr.open_dataset(folder / f"points_{group}.nc") as ds:
+            assert ds.sizes["chi_f"] == len(rows) and "analysis_git_revision" in ds.attrs
+    soft = points.group.str.startswith("B_soft")
+    assert (points[~soft].fill_overlap_max < 0.05).all() and (points[~soft].phi_B < 0.62).all()
+    assert (points[soft].fill_overlap_max > 0.2).all()
+    assert (points[soft & (points.fill_height > 0.15)].phi_B > 0.64).all()
+
+
 def test_figures_overlay_the_shipped_points(tmp_path):
     """Figs. 2, 5-8 build from the shipped reduction alone; Fig. 7's stars are the ten points'
     Omega phi_c and Fig. 2's their W."""
