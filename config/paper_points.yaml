@@ -56,7 +56,7 @@ points:                         # the paper's ten: one orifice per case, its fiv
       silo_radius: 0.161
       contact: {kn: 578700.0, kt: 165342.86, gamma_n: 0.5103, gamma_t: 0.3402}
       # 0.2 m (sized at phi = 0.6; 1.3 orifice diameters), not the paper's four silo diameters
-      # (1.29 m, 6.4 x the grains at 17 x shorter steps: about 20 core-hours); the stiff run at
+      # (1.29 m: 6.4 x the grains, a 2.5 x longer pour, about 5 core-hours); the stiff run at
       # 0.4 m beside the ten (extra B_fill_high, above the 1.2 silo diameters at which the
       # Janssen effect screens the fill height) measures what the height does to W
       fill_height: 0.2
