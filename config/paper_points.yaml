@@ -38,10 +38,10 @@ points:                         # the paper's ten: one orifice per case, its fiv
   B:
     # The paper's case B grains (10 g/cm^3, r_c / r_f = 2.5) with case A's stiffness relative
     # to their weight, k_n d / (m g) = 18,000 for the coarse grains, not the paper's k_n =
-    # 2000 N/m (62).  Why (README: Case B's soft grains, all measured): with the paper's k_n
-    # the settled pure-coarse bed is compressed to phi_B = 0.66-0.71, beyond random close
-    # packing of rigid spheres (0.64); pair overlaps reach 0.44-0.61 of the smaller radius; W
-    # depends on the fill height (-23 % from a 0.2 m to a 0.1 m fill at chi_f = 0.16) and
+    # 2000 N/m (62).  Why (README: Case B's grains, all measured): with the paper's k_n the
+    # settled beds are compressed to phi_B = 0.66-0.71, beyond random close packing of rigid
+    # spheres (0.64); pair overlaps reach 0.27-0.61 of the smaller radius (0.2-0.3 m fills);
+    # W depends on the fill height (-20 % from a 0.2 m to a 0.1 m fill at chi_f = 0.16) and
     # sits 1.24-1.32 x Eq. 8; and at chi_f = 0.06 and 0.16 a fine grain pressed onto the plate
     # passes 0.8 r_f before 5000 steady crossings at every fill tried (0.15, 0.2, 0.3 m).  The
     # paper's k_n runs beside the ten (extra B_soft*), where they complete.
