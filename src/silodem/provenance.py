@@ -8,6 +8,7 @@ silodem and results versions, numba, numpy, python, git revision).
 """
 from __future__ import annotations
 
+import datetime
 import json
 import os
 import pathlib
@@ -52,6 +53,13 @@ def provenance(config=None) -> dict:
             "git_revision": REVISION_AT_IMPORT, "numba_version": numba.__version__,
             "numpy_version": np.__version__, "python_version": platform.python_version(),
             "config": json.dumps(config or {}, sort_keys=True, default=str)}
+
+
+def machine_and_date() -> dict:
+    """Where and when a result was made: the machine (host, architecture, CPU count) and the
+    UTC creation time, for a reduction's provenance lines beside ``provenance``."""
+    return {"machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} CPUs",
+            "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
 
 
 def _umask() -> int:

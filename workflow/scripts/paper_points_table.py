@@ -1,11 +1,7 @@
 """Snakemake adapter: the paper-points runs -> per-run table, comparison with the paper (CSV)
 and one outlet-profile dataset per group (netCDF), with provenance (machine and date too)."""
-import datetime
-import os
-import platform
-
 from silodem.cli import logged
-from silodem.provenance import provenance, write_csv_atomic, write_netcdf_atomic
+from silodem.provenance import machine_and_date, provenance, write_csv_atomic, write_netcdf_atomic
 from siloflow import paper_points
 from siloflow.datasets import case_dataset
 
@@ -17,8 +13,7 @@ with logged(snakemake.log[0]) as log:
                 snakemake.input.fill_benchmarks, snakemake.input.run_benchmarks)]
     points = paper_points.point_frame(runs, a["annulus_width_over_r_fine"], a["blocks"])
     print(points.to_string(), file=log)
-    extra = {"machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} CPUs",
-             "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
+    extra = machine_and_date()
     write_csv_atomic(points, snakemake.output.points, cfg, extra)
     write_csv_atomic(paper_points.comparison_frame(points), snakemake.output.comparison, cfg, extra)
     for group, out in zip(snakemake.params.groups, snakemake.output.datasets):

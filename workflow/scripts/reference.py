@@ -1,13 +1,10 @@
 """Snakemake adapter: case datasets over several seeds -> the campaign's regression reference
 (constants, per-run flow rates, per-case mean ratio; siloflow.reference) and the bands'
 leave-one-out false alarms, CSV with provenance."""
-import datetime
 import logging
-import os
-import platform
 
 from silodem.cli import logged
-from silodem.provenance import write_csv_atomic
+from silodem.provenance import machine_and_date, write_csv_atomic
 from siloflow import reference
 from siloflow.constants import derive_columns, run_fits
 from siloflow.io import read_datasets
@@ -23,9 +20,7 @@ with logged(snakemake.log[0]) as log:
     tables = reference.reference_tables(per_seed, per_run, snakemake.params.constants)
     tables["leave_one_out"] = reference.leave_one_out(per_seed, per_run, snakemake.params.constants,
                                                       snakemake.params.band_sd)
-    extra = {"machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} CPUs",
-             "seeds": list(snakemake.params.seeds),
-             "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
+    extra = {**machine_and_date(), "seeds": list(snakemake.params.seeds)}
     for name, table in tables.items():
         logging.info("%s\n%s", name, table.to_string())
         write_csv_atomic(table, getattr(snakemake.output, name), dict(snakemake.params), extra)
