@@ -225,14 +225,15 @@ REF = ROOT / "reference/paper_points"
 
 
 def test_shipped_reduction_structure_and_provenance():
-    """reference/paper_points/: one row per run of config/paper_points.yaml (its copy there is
-    the config that made them), every run completed with >= 5000 steady crossings; W, Omega
+    """reference/paper_points/: one row per run of config/paper_points.yaml (its copy there,
+    the config that made them, is the config as it is now), every run completed with >= 5000 steady crossings; W, Omega
     phi_c and the profile fits finite with positive errors; the comparison holds every run and
     both W(1) / W(0); the profile datasets and CSVs carry their provenance (git revision);
     the README states the machine, the date and the cost."""
     from siloflow.paper_points import comparison_frame, read_reference
 
     shipped_config = yaml.safe_load((REF / "config.yaml").read_text())
+    assert shipped_config == CONFIG, "reference/paper_points/ was made from another config: regenerate it"
     names = [r["name"] for r in paper_points_table(shipped_config)]
     points, datasets = read_reference(REF)
     assert list(points.name) == names
@@ -258,8 +259,8 @@ def test_shipped_layered_fill_comparison_is_its_own_reduction():
     """reference/paper_points/layered_fill_A/: the five case-A runs of the current config
     (layered fill), completed with >= 5000 steady crossings, each with its git revision; the
     shipped comparison is protocol_comparison of that table against one_shot_fill/, and the
-    rows it shares with regeneration_partial/ (the same runs made by other revisions) hold the
-    same crossings."""
+    rows it shares with regeneration_partial/ (the same runs made by other revisions) and the
+    top-level regeneration hold the same crossings."""
     from siloflow.io import read_table
     from siloflow.paper_points import COMPARED, protocol_comparison
 
@@ -280,34 +281,32 @@ def test_shipped_layered_fill_comparison_is_its_own_reduction():
     assert (shared.W.values == earlier.loc[shared.index, "W"].values).all()   # the same crossings
     for q in COMPARED:      # the profile fits to the optimiser's precision
         np.testing.assert_allclose(shared[q].values, earlier.loc[shared.index, q].values, rtol=1e-6, err_msg=q)
+    # the shipped regeneration (other sessions, resumed jobs) made all five again, bit for bit
+    again = read_table(REF / "points.csv").set_index("name").loc[points.name]
+    assert (again.W.values == points.W.values).all() and (again.W_err.values == points.W_err.values).all()
 
 
-def test_shipped_case_B_is_the_config_s_case_B():
-    """reference/paper_points/case_B/: one row per case-B run of config/paper_points.yaml, each
-    completed with >= 5000 steady crossings; provenance (git revision, machine, date) on top;
-    its comparison is comparison_frame of its points; one profile dataset per group; and the
-    reason for stiffening case B's grains, in its data: the stiff fills overlap by less than
-    0.05 of the smaller radius and pack below random close packing, the paper's k_n by more
-    than 0.2 and, at the ten points' fill height, above it (phi_B > 0.64)."""
+def test_shipped_case_B_grains_and_provenance():
+    """reference/paper_points/: machine and date on top of the table; one profile dataset per
+    group of the config; and the reason for stiffening case B's grains, in its data: the
+    stiff fills overlap by less than 0.05 of the smaller radius and pack below random close
+    packing, the paper's k_n by more than 0.2 and, at the ten points' fill height, above it
+    (phi_B > 0.64)."""
     from siloflow.io import read_table
-    from siloflow.paper_points import comparison_frame
 
-    folder = REF / "case_B"
-    points = read_table(folder / "points.csv")
-    assert list(points.name) == [r["name"] for r in paper_points_table(CONFIG) if r["point"] == "B"]
-    assert set(points.status) == {"completed"} and (points.steady_crossings >= 5000).all()
-    head = (folder / "points.csv").read_text()
+    points = read_table(REF / "points.csv")
+    head = (REF / "points.csv").read_text()
     for key in ("git_revision", "config", "machine", "created"):
         assert f"\n# {key}: " in head, key
-    pd.testing.assert_frame_equal(read_table(folder / "comparison.csv"), comparison_frame(points),
-                                  check_dtype=False, rtol=1e-9)
     for group, rows in points.groupby("group"):
-        with xr.open_dataset(folder / f"points_{group}.nc") as ds:
+        with xr.open_dataset(REF / f"points_{group}.nc") as ds:
             assert ds.sizes["chi_f"] == len(rows) and "analysis_git_revision" in ds.attrs
-    soft = points.group.str.startswith("B_soft")
-    assert (points[~soft].fill_overlap_max < 0.05).all() and (points[~soft].phi_B < 0.62).all()
-    assert (points[soft].fill_overlap_max > 0.2).all()
-    assert (points[soft & (points.fill_height > 0.15)].phi_B > 0.64).all()
+    b = points[points.case == "B"]
+    assert len(b) == 9
+    soft = b.group.str.startswith("B_soft")
+    assert (b[~soft].fill_overlap_max < 0.05).all() and (b[~soft].phi_B < 0.62).all()
+    assert (b[soft].fill_overlap_max > 0.2).all()
+    assert (b[soft & (b.fill_height > 0.15)].phi_B > 0.64).all()
 
 
 def test_figures_overlay_the_shipped_points(tmp_path):

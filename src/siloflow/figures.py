@@ -543,7 +543,7 @@ def _col(df, name):
 #: the paper's own simulations at its scale (siloflow.paper_points.read_reference): stars
 #: coloured by chi_f, black edge, in every figure that shows them
 PP_MARKER = dict(marker="*", markeredgecolor="k", markeredgewidth=0.7)
-PP_LABEL = "the paper's ten simulations\n(its R and grain numbers)"
+PP_LABEL = "the paper's ten simulations\n(its R and grains; case B stiffened)"
 
 
 def _pp_handle():
