@@ -97,5 +97,6 @@ def main():
         print(f"\nthe baseline, seed {other} against seed {first}:")
         print(protocol_comparison(frame("base", [other], False), frame("base", [first], False))[cols].to_string())
 
+
 if __name__ == "__main__":
     main()

@@ -226,8 +226,8 @@ REF = ROOT / "reference/paper_points"
 
 def test_shipped_reduction_structure_and_provenance():
     """reference/paper_points/: one row per run of config/paper_points.yaml (its copy there,
-    the config that made them, is the config as it is now), every run completed with >= 5000 steady crossings; W, Omega
-    phi_c and the profile fits finite with positive errors; the comparison holds every run and
+    the config that made them, is the config as it is now), every run completed with >= 5000
+    steady crossings; W, Omega phi_c and the profile fits finite with positive errors; the comparison holds every run and
     both W(1) / W(0); the profile datasets and CSVs carry their provenance (git revision);
     the README states the machine, the date and the cost."""
     from siloflow.paper_points import comparison_frame, read_reference
