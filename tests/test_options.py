@@ -128,6 +128,8 @@ def test_contact_laws_of_the_spec_readings():
     ({"discharge": {"reinsertion": False, "drain_min_height": 0.5}}, "'discharge.drain_min_height' = 0.5 m is not below"),
     ({"fill": {"layers": 0}}, "'fill.layers' = 0 must be >= 1"),
     ({"fill": {"layers": 2.5}}, "'fill.layers' = 2.5 must be an integer"),
+    ({"fill": {"dt_fraction": 0.2}}, "'fill.dt_fraction' = 0.2 is above the safe limit"),
+    ({"fill": {"dt_fraction": 0.0}}, "'fill.dt_fraction' = 0.0 must be > 0"),
 ])
 def test_bad_option_values_are_refused_by_name(bad, words):
     with pytest.raises(SpecError, match=words):
@@ -167,6 +169,27 @@ def test_dense_fill_packs_closer_and_keeps_the_friction(fills):
     ke_limit = spec["fill"]["ke_threshold"] * sim.masses.mean() * G * sim.radii.mean()
     assert sim.kinetic_energy() / sim.n_particles < ke_limit            # at rest (the fill's own criterion)
     assert dense.height < loose.height                                    # same grains, denser
+
+
+def test_fill_steps_at_its_own_time_step_and_the_discharge_at_the_runs(fills):
+    """fill.dt_fraction = 0.04: the pour and settling step at 0.04 t_c, the discharge from its
+    first step at dt_fraction (0.02 t_c); the fill ends at rest by its own criterion with
+    every grain in, as the default fill does."""
+    from silodem.silo import Discharge
+    spec = load_spec({**SMALL_FILL, "fill": {"dt_fraction": 0.04}})
+    tc = spec.derived["contact_time_lightest_pair_s"]
+    fill = make_fill(spec)
+    assert fill.system.dt == pytest.approx(0.04 * tc, rel=1e-12)
+    assert fills["loose"].system.dt == pytest.approx(0.02 * tc, rel=1e-12)
+    assert fill.system.n_particles == spec.derived["n_particles"]
+    sim = fill.system
+    ke_limit = spec["fill"]["ke_threshold"] * sim.masses.mean() * G * sim.radii.mean()
+    assert sim.kinetic_energy() / sim.n_particles < ke_limit
+    disc = Discharge(spec, fill)
+    t0, steps0 = disc.sim.time, disc.sim.steps
+    disc.run_chunk()
+    assert disc.sim.steps > steps0
+    assert disc.sim.time - t0 == pytest.approx((disc.sim.steps - steps0) * 0.02 * tc, rel=1e-9)
 
 
 def test_layered_fill_pours_each_layer_above_the_grains_in_and_packs_as_the_one_shot_fill(fills, monkeypatch):

@@ -21,6 +21,9 @@ Protocol (stated rules, all in the spec):
   18 % less CPU time (README).  Soft grains (case B) ring long after landing, so each layer
   waits the full time: not a lever there.  The time step and the Verlet skin are the whole
   fill's.
+* Time step of the fill (``fill.dt_fraction``, default None: ``dt_fraction``): the pour and
+  the settling may step at their own fraction of the shortest contact time; the discharge
+  steps at ``dt_fraction`` from its first step.
 * Fill protocols (``fill.protocol``): 'loose' as above; 'dense' settles the same insertion
   with friction switched off (mu = 0 for grains and walls: frictionless spheres slide into a
   dense random packing), then restores the friction and settles again (at least the time to
@@ -157,6 +160,13 @@ def steady_window_start(mass, mass_sq, start: int = 4, min_crossings: int = 400)
     return None
 
 
+def fill_dt_fraction(values: dict) -> float:
+    """Time step of the fill as a fraction of the shortest contact time: fill.dt_fraction, or
+    the run's dt_fraction when that is None (the discharge always steps at dt_fraction)."""
+    own = values["fill"]["dt_fraction"]
+    return values["dt_fraction"] if own is None else own
+
+
 def fill_speed_cap(values: dict, m_heavy: float) -> float:
     """Speed cap [m/s] while filling: fill.max_impact_overlap x r_small / sqrt(m_heavy / k_n),
     m_heavy [kg] the heaviest grain, r_small the smallest radius (r_f (1 - polydispersity)),
@@ -199,7 +209,7 @@ class Pour:
             pair, wall = replace(pair, mu=0.0), replace(wall, mu=0.0)
         # the time step and Verlet skin of the whole fill (a first layer may lack the lightest grains)
         masses = sphere_masses(radii, v["density"])
-        dt = v["dt_fraction"] * shortest_contact_time(masses, pair, wall)
+        dt = fill_dt_fraction(v) * shortest_contact_time(masses, pair, wall)
         self.system = System(positions, radii[first], v["density"], contact=pair, wall_contact=wall,
                              walls=[Cylinder(v["silo_radius"]), OrificePlate(orifice_radius=0.0)],
                              gravity=(0.0, 0.0, -v["gravity"]), dt=dt, skin=0.2 * float(radii.min()))
@@ -367,6 +377,9 @@ class Discharge:
         self.fill_volume_fraction = float(np.sum(4.0 / 3.0 * np.pi * a["radius"] ** 3)
                                           / (np.pi * v["silo_radius"] ** 2 * fill.height))
         self.rng = np.random.default_rng([v["seed"], 2])
+        if v["fill"]["dt_fraction"] is not None:    # the fill stepped at its own dt
+            masses = sphere_masses(self.radii, v["density"])
+            self.sim.dt = v["dt_fraction"] * shortest_contact_time(masses, *contact_laws(v))
         self.sim.replace_wall(1, OrificePlate(orifice_radius=v["orifice_radius"]))
         self.sim.crossing_plane_z = 0.0
         self.t0 = self.sim.time

@@ -63,6 +63,8 @@ DEFAULTS = {
                                           # restore it and settle again (silodem.silo doc)
         "layers": 1,                      # poured in this many layers, each just above the
                                           # grains already in (1: all at once; silodem.silo doc)
+        "dt_fraction": None,              # dt / t_c while pouring and settling (None: the
+                                          # run's dt_fraction); the discharge steps at dt_fraction
     },
     "discharge": {
         "transient_mass_fraction": 0.1,   # crossed mass (x silo contents) excluded as start-up
@@ -301,9 +303,12 @@ def _validate(v: dict) -> RunSpec:
     _choice(v["fill"], "protocol", FILL_PROTOCOLS, "fill.")
     _number(v, "polydispersity", low=0, low_open=False, high=MAX_POLYDISPERSITY)
     _number(v, "gravity", low=0)
-    if _number(v, "dt_fraction", low=0) > MAX_DT_FRACTION:
-        raise SpecError(f"'dt_fraction' = {v['dt_fraction']} is above the safe limit {MAX_DT_FRACTION} "
-                        "(time step as a fraction of the shortest contact time)")
+    for key, node in (("dt_fraction", v), ("fill.dt_fraction", v["fill"])):
+        if key == "fill.dt_fraction" and node["dt_fraction"] is None:
+            continue
+        if _number(v, key, low=0) > MAX_DT_FRACTION:
+            raise SpecError(f"'{key}' = {node['dt_fraction']} is above the safe limit {MAX_DT_FRACTION} "
+                            "(time step as a fraction of the shortest contact time)")
     _number(v, "seed", low=0, low_open=False, integer=True)
     _number(v, "chunk_steps", low=0, integer=True)
     _number(v, "fill.insert_packing_fraction", low=0, high=0.45)
