@@ -143,3 +143,22 @@ def test_eta_never_negative():
     disc = SimpleNamespace(t=0.5, next_uid=120, steady_start=0.1, wall_s=10.0, wall_at_steady_start=2.0,
                            steady_crossings=105, reinserted=90)
     assert _progress_text(disc, 100).endswith("ETA 0 s")
+
+
+def test_keys_added_later_leave_the_digests_of_older_files_alone():
+    """A key of ADDED_KEYS at its default is not in the digests, so fills and checkpoints
+    written before it existed (digests of the values without it) still match their spec;
+    set to another value it is in both."""
+    import json
+    from silodem.spec import ADDED_KEYS
+    base = {"case": "A", "chi_f": 0.5, "n_particles": 300, "orifice_radius": 5e-3, "silo_radius": 1e-2}
+    spec = load_spec(base)
+    before = {k: (dict(v) if isinstance(v, dict) else v) for k, v in spec.values.items()}
+    for key in ADDED_KEYS:
+        section, leaf = key.split(".")
+        del before[section][leaf]
+    assert spec.digest() == json.dumps(before, sort_keys=True)
+    assert spec.values["fill"]["dt_fraction"] is None           # the values themselves keep it
+    other = load_spec({**base, "fill": {"dt_fraction": 0.04}})
+    assert json.loads(other.fill_digest())["fill"]["dt_fraction"] == 0.04
+    assert other.digest() != spec.digest() and other.fill_digest() != spec.fill_digest()

@@ -93,6 +93,11 @@ DEFAULTS = {
     "output": {"snapshot_interval": None},    # [s] simulated time between snapshots (None: off)
 }
 
+#: keys added after fills and checkpoints were first written, with the default that gives the
+#: behaviour from before them: left at it, a key is not part of the digests, so that those
+#: files still match their spec
+ADDED_KEYS = {"fill.dt_fraction": None}
+
 SPECIES = ("fine", "coarse")
 CONTACT_KEYS = ("kn", "kt", "gamma_n", "gamma_t", "mu")
 CONTACT_READINGS = ("contact", "yade_series")
@@ -121,13 +126,22 @@ class RunSpec:
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.values, sort_keys=True)
 
+    def _digest_values(self) -> dict:
+        """The values without the keys of ADDED_KEYS left at their defaults."""
+        out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in self.values.items()}
+        for key, default in ADDED_KEYS.items():
+            section, leaf = key.split(".")
+            if out[section][leaf] == default:
+                del out[section][leaf]
+        return out
+
     def digest(self) -> str:
         """Stable text of the values, used to match checkpoints and fills to their spec."""
-        return json.dumps(self.values, sort_keys=True)
+        return json.dumps(self._digest_values(), sort_keys=True)
 
     def fill_digest(self) -> str:
         """The part of the spec the settled fill depends on (not R or the discharge rules)."""
-        keep = {k: v for k, v in self.values.items()
+        keep = {k: v for k, v in self._digest_values().items()
                 if k not in ("orifice_radius", "discharge", "probes", "checkpoint", "output", "checks")}
         return json.dumps(keep, sort_keys=True)
 
