@@ -1,7 +1,8 @@
 """Command line: ``siloflow predict`` (the flow rate of a mixture through an orifice from a
 results folder's fitted constants or the paper's; siloflow.predict) and ``siloflow
 compare-points`` (two paper-points tables of the same runs, run by run:
-siloflow.paper_points.protocol_comparison).
+siloflow.paper_points.protocol_comparison) and ``siloflow points-table`` (the README's
+point-by-point table of a paper-points table, Markdown: siloflow.paper_points.markdown_table).
 
 Bad input ends in one line ``siloflow: error: ...`` and exit code 2; warnings (an R' outside
 the fitted range) go to stderr as ``siloflow: warning: ...``.
@@ -40,7 +41,31 @@ def _parser():
     c.add_argument("baseline", help="points.csv to compare it with")
     c.add_argument("--groups", nargs="+", metavar="GROUP", help="only the runs of these point groups (e.g. A)")
     c.add_argument("--out", metavar="CSV", help="also write the table here (with the provenance of both)")
+    t = sub.add_parser("points-table", help="the README's point-by-point table (Markdown) of a points.csv",
+                       description="One Markdown line per run of POINTS: W, W / Eq. 8, Omega phi_c, "
+                                   "V_c / sqrt(2 g R), the exponents, phi_c, phi_B, the fine fraction, each "
+                                   "with its standard error, and the settled fill's overlaps.")
+    t.add_argument("points", help="points.csv of a paper-points reduction")
+    t.add_argument("--config", metavar="YAML",
+                   help="the paper-points config that made it (default: config.yaml beside POINTS)")
     return ap
+
+
+def _points_table(args) -> int:
+    import pathlib
+
+    import yaml
+
+    from .io import read_table
+    from .paper_points import markdown_table
+    config = pathlib.Path(args.config) if args.config else pathlib.Path(args.points).parent / "config.yaml"
+    try:
+        text = markdown_table(read_table(args.points), yaml.safe_load(config.read_text()))
+    except (OSError, ValueError, KeyError, yaml.YAMLError) as exc:
+        print(f"siloflow: error: points-table: {exc}", file=sys.stderr)
+        return 2
+    print(text, end="")
+    return 0
 
 
 def _header(path) -> dict:
@@ -82,6 +107,8 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     if args.command == "compare-points":
         return _compare_points(args)
+    if args.command == "points-table":
+        return _points_table(args)
     mixture = (args.r_fine, args.r_coarse, args.density, args.chi_f, args.orifice_radius)
     try:
         if args.paper:

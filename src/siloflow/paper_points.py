@@ -9,7 +9,8 @@ estimators as the constants), each with its standard error, plus the overlaps in
 window, grain count, fill height and wall times.  ``comparison_frame`` sets each claim of the
 paper beside the measured value, run by run, and the ratio W(chi_f = 1) / W(chi_f = 0) per
 case.  ``protocol_comparison`` compares two reductions of the same runs (``siloflow
-compare-points``).
+compare-points``); ``markdown_table`` writes the README's point-by-point table (``siloflow
+points-table``).
 """
 from __future__ import annotations
 
@@ -179,6 +180,52 @@ def protocol_comparison(points: pd.DataFrame, baseline: pd.DataFrame, groups=Non
     return pd.DataFrame(rows)
 
 
+#: columns of the README's point-by-point table: (heading, quantity, decimals; None: as many
+#: as give its error two significant digits)
+TABLE_COLUMNS = (("W [kg/s]", "W", None), ("W / Eq. 8", "W_over_eq8", 3), ("Omega phi_c", "omega_phi_c", 3),
+                 ("V_c / sqrt(2gR)", "vc_scaled", 3), ("a of V(r)", "velocity_exponent", 3),
+                 ("1/nu of phi(r)", "phi_exponent", 2), ("phi_c", "phi_c", 3), ("phi_B", "phi_B", 3),
+                 ("fine fraction outlet / bulk", "fine_fraction_ratio", 3))
+
+
+#: the paper's normal stiffness [N/m] (silodem.spec.DEFAULTS)
+PUBLISHED_KN = 2000.0
+
+
+def markdown_table(points: pd.DataFrame, config: dict) -> str:
+    """The README's point-by-point table (Markdown) of a points table made from ``config`` (a
+    paper-points config): one line per run, each quantity with its standard error, '-' where
+    it is undefined (the fine fraction of a pure species), and the settled fill's largest pair
+    overlap over the smaller radius with its 99th percentile.  A run beside the ten names what
+    differs from its point: the paper's k_n (case B's soft grains) and the fill height."""
+    from silodem.campaign import paper_points_table
+
+    runs = {r["name"]: r for r in paper_points_table(config)}
+    nominal = {name: r["spec"]["fill_height"] for name, r in runs.items()}
+    point_height = {r["point"]: nominal[name] for name, r in runs.items() if r["group"] == r["point"]}
+    head = ["run", "grains", *(c[0] for c in TABLE_COLUMNS), "fill overlap max (p99)"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for _, r in points.iterrows():
+        label = [r["case"]]
+        if r["case"] == "B" and r["kn"] == PUBLISHED_KN:
+            label.append("paper's k_n")
+        if nominal[r["name"]] != point_height[r["point"]]:
+            label.append(f"fill {nominal[r['name']]:g} m")
+        cells = [", ".join(label) + f", chi_f = {r['chi_f']:g}", f"{int(r['n_particles']):,}"]
+        for _, q, decimals in TABLE_COLUMNS:
+            value, err = r[q], r[q + "_err"]
+            if not np.isfinite(value):
+                cells.append("-")
+                continue
+            if decimals is None:
+                decimals = max(0, 1 - math.floor(math.log10(err)))
+            cells.append(f"{value:.{decimals}f} +- {err:.{decimals}f}")
+        od = 3 if r["fill_overlap_max"] < 0.1 else 2
+        cells.append(f"{r['fill_overlap_max']:.{od}f} ({r['fill_overlap_p99']:.{od}f})")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def read_reference(folder, groups=("A", "B")) -> tuple[pd.DataFrame, dict]:
     """(points table, {group: outlet-profile Dataset}) of a paper-points folder (the shipped
     reference/paper_points/ or results/paper_points/), for the figures' overlays."""
@@ -196,4 +243,4 @@ def read_reference(folder, groups=("A", "B")) -> tuple[pd.DataFrame, dict]:
 
 
 __all__ = ["PAPER", "COMPARED", "steady_overlaps", "fill_overlaps", "point_frame", "comparison_frame",
-           "protocol_comparison", "read_reference"]
+           "protocol_comparison", "markdown_table", "read_reference"]
