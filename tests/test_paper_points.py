@@ -256,11 +256,12 @@ def test_shipped_reduction_structure_and_provenance():
 
 
 def test_shipped_layered_fill_comparison_is_its_own_reduction():
-    """reference/paper_points/layered_fill_A/: the five case-A runs of the current config
-    (layered fill), completed with >= 5000 steady crossings, each with its git revision; the
-    shipped comparison is protocol_comparison of that table against one_shot_fill/, and the
-    rows it shares with regeneration_partial/ (the same runs made by other revisions) and the
-    top-level regeneration hold the same crossings."""
+    """reference/paper_points/layered_fill_A/: the five case-A runs of the layered fill (the
+    config of fill_tc50_ke1e-4/), completed with >= 5000 steady crossings, each with its git
+    revision; the shipped comparison is protocol_comparison of that table against
+    one_shot_fill/, and the rows it shares with regeneration_partial/ (the same runs made by
+    other revisions) and with fill_tc50_ke1e-4/ (a regeneration of that config) hold the same
+    crossings."""
     from siloflow.io import read_table
     from siloflow.paper_points import COMPARED, protocol_comparison
 
@@ -281,9 +282,34 @@ def test_shipped_layered_fill_comparison_is_its_own_reduction():
     assert (shared.W.values == earlier.loc[shared.index, "W"].values).all()   # the same crossings
     for q in COMPARED:      # the profile fits to the optimiser's precision
         np.testing.assert_allclose(shared[q].values, earlier.loc[shared.index, q].values, rtol=1e-6, err_msg=q)
-    # the shipped regeneration (other sessions, resumed jobs) made all five again, bit for bit
-    again = read_table(REF / "points.csv").set_index("name").loc[points.name]
+    # the regeneration of that config (other sessions, resumed jobs) made all five again, bit for bit
+    again = read_table(REF / "fill_tc50_ke1e-4/points.csv").set_index("name").loc[points.name]
     assert (again.W.values == points.W.values).all() and (again.W_err.values == points.W_err.values).all()
+
+
+def test_shipped_fill_levers_comparison_and_unchanged_case_B():
+    """reference/paper_points/fill_tc50_ke1e-4/: the regeneration before case A's fills
+    settled at 1e-2 m g r and stepped at t_c / 25, with its config, which differs from the
+    current one only there; its comparison_fill_levers.csv is protocol_comparison of the
+    top-level case A against it; and case B, whose config did not change, made the same
+    crossings in both regenerations."""
+    from siloflow.io import read_table
+    from siloflow.paper_points import protocol_comparison
+
+    folder = REF / "fill_tc50_ke1e-4"
+    before = yaml.safe_load((folder / "config.yaml").read_text())
+    after = copy.deepcopy(CONFIG)
+    assert after["points"]["A"]["spec"]["fill"] == {"layers": 16, "ke_threshold": 1.0e-2, "dt_fraction": 0.04}
+    after["points"]["A"]["spec"]["fill"] = {"layers": 16}
+    assert before == after
+    old, new = read_table(folder / "points.csv"), read_table(REF / "points.csv")
+    assert list(old.name) == list(new.name)
+    shipped = read_table(folder / "comparison_fill_levers.csv")
+    pd.testing.assert_frame_equal(shipped, protocol_comparison(new, old, groups=["A"]), check_dtype=False, rtol=1e-9)
+    b_old, b_new = old[old.case == "B"].set_index("name"), new[new.case == "B"].set_index("name")
+    assert len(b_new) == 9
+    for q in ("W", "W_err", "steady_crossings", "n_particles", "fill_height"):
+        assert (b_new[q].values == b_old.loc[b_new.index, q].values).all(), q
 
 
 def test_shipped_case_B_grains_and_provenance():
@@ -307,6 +333,20 @@ def test_shipped_case_B_grains_and_provenance():
     assert (b[~soft].fill_overlap_max < 0.05).all() and (b[~soft].phi_B < 0.62).all()
     assert (b[soft].fill_overlap_max > 0.2).all()
     assert (b[soft & (b.fill_height > 0.15)].phi_B > 0.64).all()
+
+
+def test_readme_point_by_point_table_is_the_shipped_reduction(capsys):
+    """The README's point-by-point table is `siloflow points-table` of the shipped points.csv,
+    line for line, so its numbers cannot drift from the data."""
+    from siloflow.cli import main
+
+    assert main(["points-table", str(REF / "points.csv")]) == 0
+    table = capsys.readouterr().out.splitlines()
+    assert len(table) == 2 + len(paper_points_table(CONFIG))
+    readme = (ROOT / "README.md").read_text().splitlines()
+    assert table[0] in readme, "the README has no point-by-point table"
+    start = readme.index(table[0])
+    assert readme[start:start + len(table)] == table
 
 
 def test_figures_overlay_the_shipped_points(tmp_path):

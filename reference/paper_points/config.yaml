@@ -30,8 +30,15 @@ points:                         # the paper's ten: one orifice per case, its fiv
       # poured in 16 layers, each once the one before has landed (silodem.silo): the grains
       # land at the same capped speed as in a one-shot pour, at 18 % less CPU time measured
       # on a 4,800-grain column of this height (README).  Case B pours at once: its soft
-      # grains ring after landing, so a layer would wait its full time
-      fill: {layers: 16}
+      # grains ring after landing, so a layer would wait its full time.
+      # Settled at a mean kinetic energy of 1e-2 m g r per grain (rms speed about 1.5 cm/s, a
+      # quarter of the bulk's descent speed once the orifice opens), not the default 1e-4:
+      # the slow decay below it is half of each fill.  Poured and settled at t_c / 25 (25
+      # steps a contact; the discharge keeps the paper's t_c / 50): the fill only prepares a
+      # packing at rest.  Each lever measured on a smaller case (README, Levers: the settling
+      # criterion, the fill's time step): the packing and the flow moved less than a change
+      # of seed does, the fills cost 30 % and then 46 % less
+      fill: {layers: 16, ke_threshold: 1.0e-2, dt_fraction: 0.04}
       # the start-up ends when the crossing rate stops rising, in bins of 20 ms (>= 170
       # crossings at the steady rate of every chi_f)
       discharge: {transient_rate_bin: 0.02, max_time: 3.0}
