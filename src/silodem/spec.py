@@ -317,11 +317,9 @@ def _validate(v: dict) -> RunSpec:
     _choice(v["fill"], "protocol", FILL_PROTOCOLS, "fill.")
     _number(v, "polydispersity", low=0, low_open=False, high=MAX_POLYDISPERSITY)
     _number(v, "gravity", low=0)
-    for key, node in (("dt_fraction", v), ("fill.dt_fraction", v["fill"])):
-        if key == "fill.dt_fraction" and node["dt_fraction"] is None:
-            continue
-        if _number(v, key, low=0) > MAX_DT_FRACTION:
-            raise SpecError(f"'{key}' = {node['dt_fraction']} is above the safe limit {MAX_DT_FRACTION} "
+    for key in ["dt_fraction"] + (["fill.dt_fraction"] if v["fill"]["dt_fraction"] is not None else []):
+        if (f := _number(v, key, low=0)) > MAX_DT_FRACTION:
+            raise SpecError(f"'{key}' = {f} is above the safe limit {MAX_DT_FRACTION} "
                             "(time step as a fraction of the shortest contact time)")
     _number(v, "seed", low=0, low_open=False, integer=True)
     _number(v, "chunk_steps", low=0, integer=True)

@@ -188,10 +188,6 @@ TABLE_COLUMNS = (("W [kg/s]", "W", None), ("W / Eq. 8", "W_over_eq8", 3), ("Omeg
                  ("fine fraction outlet / bulk", "fine_fraction_ratio", 3))
 
 
-#: the paper's normal stiffness [N/m] (silodem.spec.DEFAULTS)
-PUBLISHED_KN = 2000.0
-
-
 def markdown_table(points: pd.DataFrame, config: dict) -> str:
     """The README's point-by-point table (Markdown) of a points table made from ``config`` (a
     paper-points config): one line per run, each quantity with its standard error, '-' where
@@ -199,6 +195,7 @@ def markdown_table(points: pd.DataFrame, config: dict) -> str:
     overlap over the smaller radius with its 99th percentile.  A run beside the ten names what
     differs from its point: the paper's k_n (case B's soft grains) and the fill height."""
     from silodem.campaign import paper_points_table
+    from silodem.spec import DEFAULTS
 
     runs = {r["name"]: r for r in paper_points_table(config)}
     nominal = {name: r["spec"]["fill_height"] for name, r in runs.items()}
@@ -207,7 +204,7 @@ def markdown_table(points: pd.DataFrame, config: dict) -> str:
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for _, r in points.iterrows():
         label = [r["case"]]
-        if r["case"] == "B" and r["kn"] == PUBLISHED_KN:
+        if r["case"] == "B" and r["kn"] == DEFAULTS["contact"]["kn"]:      # the paper's k_n
             label.append("paper's k_n")
         if nominal[r["name"]] != point_height[r["point"]]:
             label.append(f"fill {nominal[r['name']]:g} m")
