@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from silodem.campaign import paper_points_table
+from silodem.campaign import paper_points_priorities, paper_points_table
 from silodem.silo import steady_window_start
 from silodem.spec import DEFAULTS, SpecError, load_spec
 from workflow_copy import ROOT, copy_checkout, dry_run_jobs
@@ -161,6 +161,22 @@ def test_dry_run_plans_the_ten_points(tmp_path):
     assert stats["paper_points_table"] == 1
 
 
+def test_priorities_put_the_longest_chains_first():
+    """paper_points_priorities on the shipped config: every case-A run (35,000-120,000 grains
+    at t_c / 50 of glass) before every case-B run, case A by grain count; the paper's soft k_n
+    (17 times longer steps) after the stiff case-B runs; one rank per run."""
+    rows = paper_points_table(yaml.safe_load((ROOT / "config/paper_points.yaml").read_text()))
+    prio = paper_points_priorities(rows)
+    assert sorted(prio.values()) == list(range(len(rows)))
+    order = sorted(prio, key=prio.get, reverse=True)
+    assert order[:5] == [f"A_chi{c}_s1" for c in ("1", "0.75", "0.5", "0.25", "0")]
+    soft = [n for n in order if n.startswith("B_soft")]
+    assert order[-len(soft):] == soft and len(soft) == 3
+    spec = load_spec(next(r["spec"] for r in rows if r["name"] == "A_chi1_s1"))
+    tiny = load_spec(next(r["spec"] for r in rows if r["name"] == "A_chi0_s1"))
+    assert spec.derived["n_particles"] > tiny.derived["n_particles"]
+
+
 def test_tiny_campaign_end_to_end(tmp_path):
     """`snakemake paper_points` with config/paper_points_ci.yaml on a fresh copy: every run
     opens its steady window by the crossing-rate rule (a multiple of the bin, two bins at
@@ -176,6 +192,13 @@ def test_tiny_campaign_end_to_end(tmp_path):
     cmd = ["snakemake", "--cores", "2", "paper_points", "--config", "paper_points_config=config/paper_points_ci.yaml"]
     res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1200)
     assert res.returncode == 0, res.stderr[-4000:]
+    # the fills start by priority, the run with most grains x steps per second first (the
+    # first two together, on the two cores, in either order)
+    prio = paper_points_priorities(paper_points_table(TINY))
+    started = [block.split("wildcards: name=")[1].split()[0]
+               for block in res.stderr.split("rule paper_points_fill:")[1:]]
+    expected = sorted(prio, key=prio.get, reverse=True)
+    assert set(started[:2]) == set(expected[:2]) and started[2:] == expected[2:], started
     out = work / TINY["results_dir"]
     points = pd.read_csv(out / "points.csv", comment="#")
     assert list(points.name) == [r["name"] for r in paper_points_table(TINY)]

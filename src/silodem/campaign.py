@@ -130,3 +130,20 @@ def paper_points_table(pconfig: dict) -> list[dict]:
                 rows.append(dict(name=f"{group}_chi{fmt(chi)}_s{seed}", group=group, point=point,
                                  chi_f=float(chi), seed=int(seed), spec=full))
     return rows
+
+
+def paper_points_priorities(rows: list[dict]) -> dict[str, int]:
+    """Snakemake priority of each paper-points run's fill and discharge (name -> int, higher
+    first): the runs ranked by grains x time steps per simulated second of their discharge
+    (spec.derived n_particles / dt_s, ties by name).  With few cores the longest chains then
+    start first and the short runs fill the gaps at the end (longest processing time first);
+    without priorities Snakemake may queue a 40-minute chain behind short jobs and leave one
+    core idle while it ends.  ``rows``: paper_points_table."""
+    from .spec import load_spec
+
+    weight = {}
+    for r in rows:
+        d = load_spec(r["spec"]).derived
+        weight[r["name"]] = d["n_particles"] / d["dt_s"]
+    ranked = sorted(weight, key=lambda name: (weight[name], name))
+    return {name: rank for rank, name in enumerate(ranked)}

@@ -4,7 +4,7 @@
 # reduction in reference/paper_points/, config key paper_points_reference).
 import yaml
 from snakemake.utils import validate as _validate
-from silodem.campaign import paper_points_table
+from silodem.campaign import paper_points_priorities, paper_points_table
 
 PP_CONFIG_FILE = config.get("paper_points_config", "config/paper_points.yaml")
 with open(PP_CONFIG_FILE) as _f:
@@ -12,6 +12,9 @@ with open(PP_CONFIG_FILE) as _f:
 _validate(PP, "../schemas/paper_points.schema.yaml")
 PP_RUNS = {r["name"]: r for r in paper_points_table(PP)}
 PP_DIR = PP.get("results_dir", "results/paper_points")
+# the longest chains (fill, then discharge) first: on two cores the campaign then ends with
+# the short case-B runs, not with a 40-minute discharge started last
+PP_PRIORITY = paper_points_priorities(list(PP_RUNS.values()))
 
 
 rule paper_points_fill:
@@ -27,6 +30,7 @@ rule paper_points_fill:
     benchmark:
         f"{PP_DIR}/benchmarks/fill/{{name}}.tsv"
     threads: PP["threads_per_simulation"]
+    priority: lambda w: PP_PRIORITY[w.name]
     resources:
         runtime=PP["resources"]["simulate_runtime_min"],
         mem_mb=PP["resources"]["simulate_mem_mb"],
@@ -49,6 +53,7 @@ rule paper_points_run:
     benchmark:
         f"{PP_DIR}/benchmarks/run/{{name}}.tsv"
     threads: PP["threads_per_simulation"]
+    priority: lambda w: PP_PRIORITY[w.name]
     resources:
         runtime=PP["resources"]["simulate_runtime_min"],
         mem_mb=PP["resources"]["simulate_mem_mb"],
