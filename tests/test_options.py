@@ -130,6 +130,8 @@ def test_contact_laws_of_the_spec_readings():
     ({"fill": {"layers": 2.5}}, "'fill.layers' = 2.5 must be an integer"),
     ({"fill": {"dt_fraction": 0.2}}, "'fill.dt_fraction' = 0.2 is above the safe limit"),
     ({"fill": {"dt_fraction": 0.0}}, "'fill.dt_fraction' = 0.0 must be > 0"),
+    ({"discharge": {"skin_fraction": 0.0}}, "'discharge.skin_fraction' = 0.0 must be > 0"),
+    ({"discharge": {"skin_fraction": 1.5}}, "'discharge.skin_fraction' = 1.5 must be <= 1"),
 ])
 def test_bad_option_values_are_refused_by_name(bad, words):
     with pytest.raises(SpecError, match=words):
@@ -190,6 +192,34 @@ def test_fill_steps_at_its_own_time_step_and_the_discharge_at_the_runs(fills):
     disc.run_chunk()
     assert disc.sim.steps > steps0
     assert disc.sim.time - t0 == pytest.approx((disc.sim.steps - steps0) * 0.02 * tc, rel=1e-9)
+
+
+def test_discharge_skin_sets_the_verlet_skin_and_keeps_the_forces(fills):
+    """discharge.skin_fraction = 0.1: the discharge's Verlet skin is 0.1 r_min (the fill's
+    0.2 r_min without it), its list holds fewer pairs but every contact, the forces at the
+    opening are those with the fill's skin (to rounding: the rebuild reorders the grains, and
+    so the order of the sums), and the discharge steps on (a contact missed by the list would
+    stop it: lost history)."""
+    import copy
+
+    from silodem.silo import Discharge
+    runs = {}
+    for frac in (None, 0.1):
+        spec = load_spec({**SMALL_FILL, "fill": {"protocol": "loose"}, "discharge": {"skin_fraction": frac}})
+        runs[frac] = Discharge(spec, copy.deepcopy(fills["loose"]))
+    r_min = float(fills["loose"].system.radii.min())
+    assert runs[None].sim.skin == pytest.approx(0.2 * r_min, rel=1e-12)
+    assert runs[0.1].sim.skin == pytest.approx(0.1 * r_min, rel=1e-12)
+    assert runs[0.1].sim._pi.size < runs[None].sim._pi.size
+    touching = {k: sorted(zip(d.sim.contacts()["i"], d.sim.contacts()["j"])) for k, d in runs.items()}
+    assert touching[0.1] == touching[None] and len(touching[None]) > 100
+    f_ref = runs[None].sim.forces
+    assert np.allclose(runs[0.1].sim.forces, f_ref, rtol=1e-9, atol=1e-12 * np.abs(f_ref).max())
+    for d in runs.values():
+        d.run_chunk()
+    assert runs[0.1].sim.steps == runs[None].sim.steps > fills["loose"].system.steps
+    with pytest.raises(ValueError, match="skin=0.0"):
+        runs[0.1].sim.set_skin(0.0)
 
 
 def test_layered_fill_pours_each_layer_above_the_grains_in_and_packs_as_the_one_shot_fill(fills, monkeypatch):

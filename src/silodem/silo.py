@@ -24,6 +24,8 @@ Protocol (stated rules, all in the spec):
 * Time step of the fill (``fill.dt_fraction``, default None: ``dt_fraction``): the pour and
   the settling may step at their own fraction of the shortest contact time; the discharge
   steps at ``dt_fraction`` from its first step.
+* Verlet skin: 0.2 r_min in the fill; the discharge keeps it unless
+  ``discharge.skin_fraction`` sets its own (x r_min, ``System.set_skin``), a cost setting only.
 * Fill protocols (``fill.protocol``): 'loose' as above; 'dense' settles the same insertion
   with friction switched off (mu = 0 for grains and walls: frictionless spheres slide into a
   dense random packing), then restores the friction and settles again (at least the time to
@@ -380,6 +382,8 @@ class Discharge:
         if v["fill"]["dt_fraction"] is not None:    # the fill stepped at its own dt
             masses = sphere_masses(self.radii, v["density"])
             self.sim.dt = v["dt_fraction"] * shortest_contact_time(masses, *contact_laws(v))
+        if v["discharge"]["skin_fraction"] is not None:
+            self.sim.set_skin(v["discharge"]["skin_fraction"] * float(self.radii.min()))
         self.sim.replace_wall(1, OrificePlate(orifice_radius=v["orifice_radius"]))
         self.sim.crossing_plane_z = 0.0
         self.t0 = self.sim.time

@@ -83,6 +83,8 @@ DEFAULTS = {
         "reinsertion": True,              # false: the column drains (grains below are parked)
         "drain_min_height": None,         # [m] without reinsertion: stop when the free surface
                                           # falls below this (default 2 R, one orifice diameter)
+        "skin_fraction": None,            # Verlet skin of the discharge / smallest radius (None:
+                                          # the fill's, 0.2; a performance setting, no physics)
     },
     "probes": {
         "interval": 0.002,                # [s] simulated time between bulk samples
@@ -96,7 +98,7 @@ DEFAULTS = {
 #: keys added after fills and checkpoints were first written, with the default that gives the
 #: behaviour from before them: left at it, a key is not part of the digests, so that those
 #: files still match their spec
-ADDED_KEYS = {"fill.dt_fraction": None}
+ADDED_KEYS = {"fill.dt_fraction": None, "discharge.skin_fraction": None}
 
 SPECIES = ("fine", "coarse")
 CONTACT_KEYS = ("kn", "kt", "gamma_n", "gamma_t", "mu")
@@ -337,6 +339,8 @@ def _validate(v: dict) -> RunSpec:
         if v["discharge"]["transient_time"] is not None:
             raise SpecError("give only one of 'discharge.transient_time' and 'discharge.transient_rate_bin' "
                             "(two rules for the end of the start-up transient)")
+    if v["discharge"]["skin_fraction"] is not None:
+        _number(v, "discharge.skin_fraction", low=0, high=1)
     _number(v, "discharge.steady_crossings", low=0, integer=True)
     _number(v, "discharge.max_time", low=0)
     _number(v, "discharge.clog_time", low=0)

@@ -330,6 +330,17 @@ class System:
         self.rebuilds += nreb
         self._check_lost(lost)
 
+    def set_skin(self, skin: float) -> None:
+        """Verlet skin [m] from now on (a finite length > 0); the neighbour lists are rebuilt
+        with it at once.  Only the cost of a step depends on it: the list holds every pair
+        within the skin and is rebuilt once a particle has moved half of it."""
+        skin = float(skin)
+        if not (math.isfinite(skin) and skin > 0):
+            raise ValueError(f"skin={skin} must be a finite length > 0 m")
+        self.skin = skin
+        self._cell_size = 2.0 * float(self._scal[RADIUS].max()) + skin
+        self._rebuild()
+
     def move_particles(self, indices, positions) -> None:
         """Put particles ``indices`` at ``positions`` (K, 3) [m] at rest, with no contact
         history (used for reinsertion).  The caller makes sure the new spots are free."""
