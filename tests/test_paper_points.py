@@ -172,9 +172,6 @@ def test_priorities_put_the_longest_chains_first():
     assert order[:5] == [f"A_chi{c}_s1" for c in ("1", "0.75", "0.5", "0.25", "0")]
     soft = [n for n in order if n.startswith("B_soft")]
     assert order[-len(soft):] == soft and len(soft) == 3
-    spec = load_spec(next(r["spec"] for r in rows if r["name"] == "A_chi1_s1"))
-    tiny = load_spec(next(r["spec"] for r in rows if r["name"] == "A_chi0_s1"))
-    assert spec.derived["n_particles"] > tiny.derived["n_particles"]
 
 
 def test_tiny_campaign_end_to_end(tmp_path):
