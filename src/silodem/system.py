@@ -47,6 +47,19 @@ def _vectors(name, value, n):
     return a
 
 
+def _checked_skin(skin) -> float:
+    """The Verlet skin [m] as a float, refused unless a finite length > 0."""
+    skin = float(skin)
+    if not (math.isfinite(skin) and skin > 0):
+        raise ValueError(f"skin={skin} must be a finite length > 0 m")
+    return skin
+
+
+def _cell_size(r_max: float, skin: float) -> float:
+    """Neighbour-search cell width [m]: the widest pair, 2 r_max, plus the skin."""
+    return 2.0 * r_max + skin
+
+
 def _positive(name, value, n):
     a = np.array(value, dtype=np.float64).reshape(-1)
     if a.size == 1 and n > 1:          # one value for every particle
@@ -134,11 +147,8 @@ class System:
         self.dt = self._check_dt(dt, dt_fraction)
         if skin is None:
             skin = 0.2 * float(rad.min())
-        skin = float(skin)
-        if not (math.isfinite(skin) and skin > 0):
-            raise ValueError(f"skin={skin} must be a finite length > 0 m")
-        self.skin = skin
-        self._cell_size = 2.0 * float(rad.max()) + skin
+        self.skin = _checked_skin(skin)
+        self._cell_size = _cell_size(float(rad.max()), self.skin)
         self.crossing_plane_z = self._optional_height("crossing_plane_z", crossing_plane_z, math.nan)
         self.refeed_below = self._optional_height("refeed_below", refeed_below, -math.inf)
         self.refeed_shift = float(refeed_shift)
@@ -334,11 +344,8 @@ class System:
         """Verlet skin [m] from now on (a finite length > 0); the neighbour lists are rebuilt
         with it at once.  Only the cost of a step depends on it: the list holds every pair
         within the skin and is rebuilt once a particle has moved half of it."""
-        skin = float(skin)
-        if not (math.isfinite(skin) and skin > 0):
-            raise ValueError(f"skin={skin} must be a finite length > 0 m")
-        self.skin = skin
-        self._cell_size = 2.0 * float(self._scal[RADIUS].max()) + skin
+        self.skin = _checked_skin(skin)
+        self._cell_size = _cell_size(float(self._scal[RADIUS].max()), self.skin)
         self._rebuild()
 
     def move_particles(self, indices, positions) -> None:
@@ -384,7 +391,7 @@ class System:
                              f"t_c = {tc:.4e} s)")
         n = self.n_particles
         self.min_contact_time = tc
-        self._cell_size = max(self._cell_size, 2.0 * float(rad.max()) + self.skin)
+        self._cell_size = max(self._cell_size, _cell_size(float(rad.max()), self.skin))
         self._pos = np.ascontiguousarray(np.hstack([self._pos, pos.T]))
         self._vel = np.ascontiguousarray(np.hstack([self._vel, np.repeat(vel, k, axis=1)]))
         self._omg = np.ascontiguousarray(np.hstack([self._omg, np.zeros((3, k))]))
