@@ -40,14 +40,14 @@ def profile(sim, steps):
         t1 = clock()
         maxd2, s._ev_f, s._ev_i, s._nev = scan(
             t, s.dt, s._pos, s._vel, s._ids, s._zprev, disp2, flag, s.crossing_plane_z,
-            s.refeed_below, s.refeed_shift, s._start, s._rstart, s._rpair, s._hist, s._whist,
-            s._ev_f, s._ev_i, s._nev)
+            s.refeed_below, s.refeed_shift, s._start, s._rstart, s._rpair, s._hist, s._wstart,
+            s._wsp, s._ev_f, s._ev_i, s._nev)
         t2 = clock()
         if maxd2 > half_skin2:
             (s._start, s._pi, s._pj, s._rstart, s._rpair, s._hist, s._wstart, s._wslot,
-             lost) = rebuild(s._cell_size, s.skin, s._pos, s._vel, s._omg, s._frc, s._trq,
-                             s._scal, s._ids, s._wtype, s._wpar, s._whist, s._wdel, s._xref,
-                             s._start, s._pj, s._hist)
+             s._wsp, s._wdel, lost) = rebuild(s._cell_size, s.skin, s._pos, s._vel, s._omg, s._frc,
+                                              s._trq, s._scal, s._ids, s._wtype, s._wpar, s._xref,
+                                              s._start, s._pj, s._hist, s._wstart, s._wslot, s._wsp)
             npair = s._pi.size
             s._pf = np.empty((3, npair))
             s._pt = np.empty((3, npair))
@@ -59,7 +59,7 @@ def profile(sim, steps):
         t4 = clock()
         particle_forces(s._pos, s._vel, s._omg, s._frc, s._trq, s._scal, s._start, s._rstart,
                         s._rpair, s._pf, s._pt, s._pdel, s._wstart, s._wslot, s._wtype,
-                        s._wpar, s._whist, s._wdel,
+                        s._wpar, s._wsp, s._wdel,
                         s.wall_contact.as_array(), s.gravity, s.dt, 0.5 * s.dt)
         t5 = clock()
         for name, a, b in (("kick_drift", t0, t1), ("scan", t1, t2), ("rebuild", t2, t3),

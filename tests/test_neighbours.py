@@ -7,6 +7,7 @@ Configurations are random (fixed seeds), bidisperse (size ratio 2.5) or continuo
 (random sequential insertion to a volume fraction of 0.3) or dilute (0.02), in a box, in a
 cylinder, and pressed against the walls.
 """
+import copy
 import math
 
 import numba
@@ -346,3 +347,38 @@ def test_wall_lists_find_every_wall_contact():
         seen |= {w for _, w in want}
     assert sim.rebuilds > 2
     assert seen == {0, 1}, "the test should produce contacts with both walls"
+
+
+def test_wall_springs_are_carried_over_a_rebuild():
+    """Frictional grains sliding on the floor of a cylinder (a layer with random horizontal
+    velocities, gravity tilted towards an arc of them against the wall): a rebuild with
+    another skin reorders them by cell and lists every wall slot afresh, and each grain keeps the spring of each wall slot
+    it touches, exactly; the next step's forces are those of a copy stepped without it (to
+    the round-off of the reordered pair sums)."""
+    rng = np.random.default_rng(6200)
+    r, radius = 1e-3, 12e-3
+    x, y = np.meshgrid(np.arange(-11e-3, 11.1e-3, 2.2e-3), np.arange(-11e-3, 11.1e-3, 2.2e-3))
+    inside = np.hypot(x, y) < radius - 3.2 * r
+    angle = np.linspace(-np.pi / 3, np.pi / 3, 9)       # an arc against the wall, pressed on it
+    ring = (radius - r + 1e-6) * np.column_stack([np.cos(angle), np.sin(angle)])
+    xy = np.vstack([np.column_stack([x[inside], y[inside]]), ring])
+    pos = np.column_stack([xy, np.full(len(xy), r)])
+    vel = np.column_stack([rng.normal(0.0, 0.05, (len(pos), 2)), np.zeros(len(pos))])
+    sim = silodem.System(positions=pos, radii=r, densities=RHO, velocities=vel, gravity=(5.0, 0.0, -9.81),
+                         walls=[silodem.Cylinder(radius), silodem.Plane((0, 0, 0), (0, 0, 1))])
+    sim.step(2000)
+
+    def springs():
+        particle = np.repeat(sim._ids, np.diff(sim._wstart))
+        wall = sim._wowner[sim._wslot]
+        return {(int(p), int(w), int(s)): tuple(sim._wsp[:, q]) for q, (p, w, s) in
+                enumerate(zip(particle, wall, sim._wslot)) if sim._wsp[:, q].any()}
+
+    before, ids, twin = springs(), sim._ids.copy(), copy.deepcopy(sim)
+    assert len(before) > 30 and {w for _, w, _ in before} == {0, 1}
+    sim.set_skin(3.0 * sim.skin)                       # wider cells: another order
+    assert (sim._ids != ids).any(), "the rebuild should reorder the grains"
+    assert springs() == before
+    sim.step(1)
+    twin.step(1)
+    np.testing.assert_allclose(sim.forces, twin.forces, rtol=0, atol=1e-12)

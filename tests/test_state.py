@@ -163,3 +163,31 @@ def test_pour_resumed_from_a_saved_state_makes_the_same_fill(tmp_path):
     assert_same(a, b)
     with pytest.raises(StateFileError, match="is a silodem fill checkpoint file, not a fill file"):
         load_state(path, "fill")
+
+
+def test_fill_saved_with_wall_springs_per_grain_is_upgraded_on_load(spec, fill_file, tmp_path):
+    """A fill or checkpoint written before the wall springs were kept per listed slot holds
+    them per slot and grain, (S, 3, N), and the overlaps (S, N): loading it gives the same
+    springs and overlaps in the listed slots, and the discharge goes on as from the new file,
+    bit for bit."""
+    fill = load_state(fill_file, "fill", spec.fill_digest())
+    sim = fill.system
+    assert np.count_nonzero(sim._wsp) > 10           # grains resting on the floor and the wall
+    n, slots = sim.n_particles, sim._wtype.size
+    particle = np.repeat(np.arange(n), np.diff(sim._wstart))
+    whist, wdel = np.zeros((slots, 3, n)), np.zeros((slots, n))
+    whist[sim._wslot, :, particle] = sim._wsp.T
+    wdel[sim._wslot, particle] = sim._wdel
+    old = load_state(fill_file, "fill", spec.fill_digest())
+    old.system._whist, old.system._wdel = whist, wdel
+    del old.system._wsp
+    path = tmp_path / "old.fill"
+    save_state(path, "fill", spec.fill_digest(), old)
+    back = load_state(path, "fill", spec.fill_digest())
+    assert "_whist" not in vars(back.system)
+    assert_same(dict(sorted(vars(sim).items())), dict(sorted(vars(back.system).items())))
+    a, b = Discharge(spec, fill), Discharge(spec, back)
+    for _ in range(40):
+        a.run_chunk()
+        b.run_chunk()
+    np.testing.assert_array_equal(a.sim.positions, b.sim.positions)

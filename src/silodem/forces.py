@@ -100,13 +100,13 @@ def all_pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spri
 
 @parallel_kernel
 def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
-                    wstart, wslot, wtype, wpar, whist, wdel, wall_par, gravity, dt_spring, half_kick):
+                    wstart, wslot, wtype, wpar, wsp, wdel, wall_par, gravity, dt_spring, half_kick):
     """Total force and torque on every particle, then (if half_kick > 0) v += half_kick*F/m.
 
     Gravity m*g, the particle's own pairs (start) and the pairs where it is second
     (rstart/rpair), then the contacts with the wall slots in its wall list (wstart/wslot; same
     law with the wall parameters ``wall_par``, lever arm r - delta), summed in that fixed order.
-    wdel (W, N) receives the overlaps [m] of the listed slots; whist (W, 3, N) the wall springs.
+    wdel (Q,) receives the overlaps [m] of the listed slots, wsp (3, Q) their springs [m].
     """
     kn, kt, gn, gt, mu, cap = wall_par[0], wall_par[1], wall_par[2], wall_par[3], wall_par[4], wall_par[5]
     for i in prange(pos.shape[1]):
@@ -139,22 +139,22 @@ def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt,
             w = wslot[q]
             delta, nx, ny, nz = wall_contact(wtype[w], wpar[w], pos[0, i], pos[1, i], pos[2, i], r)
             if delta <= 0.0:
-                wdel[w, i] = 0.0
-                whist[w, 0, i] = 0.0
-                whist[w, 1, i] = 0.0
-                whist[w, 2, i] = 0.0
+                wdel[q] = 0.0
+                wsp[0, q] = 0.0
+                wsp[1, q] = 0.0
+                wsp[2, q] = 0.0
                 continue
             a = r - delta
             vcx = vel[0, i] + a * (omg[1, i] * nz - omg[2, i] * ny)
             vcy = vel[1, i] + a * (omg[2, i] * nx - omg[0, i] * nz)
             vcz = vel[2, i] + a * (omg[0, i] * ny - omg[1, i] * nx)
             fn, ftx, fty, ftz, sx, sy, sz = contact_force(
-                nx, ny, nz, delta, vcx, vcy, vcz, whist[w, 0, i], whist[w, 1, i], whist[w, 2, i],
+                nx, ny, nz, delta, vcx, vcy, vcz, wsp[0, q], wsp[1, q], wsp[2, q],
                 kn, kt, gn, gt, mu, cap, dt_spring)
-            whist[w, 0, i] = sx
-            whist[w, 1, i] = sy
-            whist[w, 2, i] = sz
-            wdel[w, i] = delta
+            wsp[0, q] = sx
+            wsp[1, q] = sy
+            wsp[2, q] = sz
+            wdel[q] = delta
             fx += ftx - fn * nx
             fy += fty - fn * ny
             fz += ftz - fn * nz

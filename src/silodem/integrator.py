@@ -41,7 +41,7 @@ def kick_drift(pos, vel, omg, frc, trq, scal, zprev, xref, disp2, flag, dt, zc, 
 
 
 @kernel
-def _clear_history(i, start, rstart, rpair, hist, whist):
+def _clear_history(i, start, rstart, rpair, hist, wstart, wsp):
     for p in range(start[i], start[i + 1]):
         hist[0, p] = 0.0
         hist[1, p] = 0.0
@@ -51,14 +51,15 @@ def _clear_history(i, start, rstart, rpair, hist, whist):
         hist[0, p] = 0.0
         hist[1, p] = 0.0
         hist[2, p] = 0.0
-    for w in range(whist.shape[0]):
-        for c in range(3):
-            whist[w, c, i] = 0.0
+    for q in range(wstart[i], wstart[i + 1]):
+        wsp[0, q] = 0.0
+        wsp[1, q] = 0.0
+        wsp[2, q] = 0.0
 
 
 @kernel
 def scan(t, dt, pos, vel, ids, zprev, disp2, flag, zc, refeed_below, refeed_shift,
-         start, rstart, rpair, hist, whist, ev_f, ev_i, nev):
+         start, rstart, rpair, hist, wstart, wsp, ev_f, ev_i, nev):
     """Serial pass over the particles flagged by kick_drift, in index order: record crossings
     of z = zc (interpolated within the step) and re-feed particles below refeed_below.
     Returns (max squared displacement since the last build [m^2], ev_f, ev_i, nev); a
@@ -93,7 +94,7 @@ def scan(t, dt, pos, vel, ids, zprev, disp2, flag, zc, refeed_below, refeed_shif
             nev += 1
         if z < refeed_below:
             pos[2, i] = z + refeed_shift
-            _clear_history(i, start, rstart, rpair, hist, whist)
+            _clear_history(i, start, rstart, rpair, hist, wstart, wsp)
             maxd2 = np.inf
     return maxd2, ev_f, ev_i, nev
 
@@ -101,13 +102,13 @@ def scan(t, dt, pos, vel, ids, zprev, disp2, flag, zc, refeed_below, refeed_shif
 @kernel
 def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
             start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
-            wstart, wslot, wtype, wpar, whist, wdel, par, wall_par, gravity, skin, cell_size,
+            wstart, wslot, wtype, wpar, wsp, wdel, par, wall_par, gravity, skin, cell_size,
             zc, refeed_below, refeed_shift, ev_f, ev_i, nev):
     """Advance ``nsteps`` steps of ``dt`` [s] from time ``t0`` [s], all in compiled code.
     par, wall_par: contact parameters of particle pairs and of walls (ContactParams.as_array).
 
     Returns (steps_done, nrebuild, lost, start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
-    wstart, wslot, ev_f, ev_i, nev).  It stops early only if a rebuild lost a contact history
+    wstart, wslot, wsp, wdel, ev_f, ev_i, nev).  It stops early only if a rebuild lost a contact history
     (lost > 0).
     """
     nrebuild = 0
@@ -121,11 +122,11 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
         kick_drift(pos, vel, omg, frc, trq, scal, zprev, xref, disp2, flag, dt, zc, refeed_below)
         maxd2, ev_f, ev_i, nev = scan(t0 + s * dt, dt, pos, vel, ids, zprev, disp2, flag, zc,
                                       refeed_below, refeed_shift, start, rstart, rpair,
-                                      hist, whist, ev_f, ev_i, nev)
+                                      hist, wstart, wsp, ev_f, ev_i, nev)
         if maxd2 > half_skin2:
-            start, pi, pj, rstart, rpair, hist, wstart, wslot, lost = rebuild(
-                cell_size, skin, pos, vel, omg, frc, trq, scal, ids, wtype, wpar, whist, wdel,
-                xref, start, pj, hist)
+            start, pi, pj, rstart, rpair, hist, wstart, wslot, wsp, wdel, lost = rebuild(
+                cell_size, skin, pos, vel, omg, frc, trq, scal, ids, wtype, wpar,
+                xref, start, pj, hist, wstart, wslot, wsp)
             npair = pi.shape[0]
             pf = np.empty((3, npair))
             pt = np.empty((3, npair))
@@ -133,9 +134,9 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
             nrebuild += 1
         all_pair_forces(pi, pj, pos, vel, omg, scal[RADIUS], hist, pf, pt, pdel, par, dt)
         particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
-                        wstart, wslot, wtype, wpar, whist, wdel, wall_par, gravity, dt, 0.5 * dt)
+                        wstart, wslot, wtype, wpar, wsp, wdel, wall_par, gravity, dt, 0.5 * dt)
         done += 1
         if lost > 0:
             break
     return (done, nrebuild, lost, start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
-            wstart, wslot, ev_f, ev_i, nev)
+            wstart, wslot, wsp, wdel, ev_f, ev_i, nev)

@@ -4,7 +4,7 @@ wall slots each particle can reach.
 A rebuild (``rebuild``) sorts the particles by the linear index of their cell (counting sort,
 so the order is deterministic and spatially local), builds the pairs (i < j) whose gap is below
 the skin, the reverse index used to gather forces per particle in a fixed order, and carries
-the tangential contact history of every old pair over to the new list.  Every size is counted
+the tangential contact history of every old pair and wall slot over to the new lists.  Every size is counted
 before it is allocated, so nothing can overflow; a contact whose history would not survive a
 rebuild is counted and reported by the caller (``lost``), never silently dropped.
 """
@@ -205,14 +205,16 @@ def permute_columns(a, order):
 
 
 @parallel_kernel
-def wall_neighbours(pos, rad, skin, wtype, wpar, whist, wdel):
-    """Wall slots each particle can touch before the next rebuild (CSR, slots increasing).
+def wall_neighbours(pos, rad, skin, wtype, wpar, order, old_wstart, old_wslot, old_wsp):
+    """Wall slots each particle can touch before the next rebuild (CSR, slots increasing),
+    with the wall springs of the old list carried over.
 
     A slot is listed when the sphere's overlap with it exceeds -skin/2 (with a margin of 1e-6
     of that).  The opposite rim point is judged by the orifice plate's own gap (a distance to
-    the plate, which the rim point belongs to).  Overlaps (wdel) are zeroed, and so are the
-    springs (whist) of slots not listed.  Returns (wstart, wslot, lost): lost counts unlisted
-    slots whose spring was non-zero.
+    the plate, which the rim point belongs to).  ``order[k]`` is the old index of the particle
+    now at k; old_wstart/old_wslot/old_wsp (3, Q_old) its old list and springs [m].  Returns
+    (wstart, wslot, wsp, wdel, lost): the springs (3, Q) and zeroed overlaps (Q,) [m] of the
+    listed slots, and the count of old slots with a non-zero spring that are not listed again.
     """
     n = pos.shape[1]
     nslot = wtype.shape[0]
@@ -234,37 +236,46 @@ def wall_neighbours(pos, rad, skin, wtype, wpar, whist, wdel):
     for i in range(n):
         wstart[i + 1] = wstart[i] + counts[i]
     wslot = np.empty(wstart[n], dtype=np.int64)
+    wsp = np.zeros((3, wstart[n]))
+    wdel = np.zeros(wstart[n])
     lost_of = np.zeros(n, dtype=np.int64)
     for i in prange(n):
         q = wstart[i]
         for w in range(nslot):
-            wdel[w, i] = 0.0
             if near[w, i]:
                 wslot[q] = w
                 q += 1
-            else:
-                if whist[w, 0, i] != 0.0 or whist[w, 1, i] != 0.0 or whist[w, 2, i] != 0.0:
-                    lost_of[i] += 1
-                whist[w, 0, i] = 0.0
-                whist[w, 1, i] = 0.0
-                whist[w, 2, i] = 0.0
-    return wstart, wslot, lost_of.sum()
+        o = order[i]
+        for q_old in range(old_wstart[o], old_wstart[o + 1]):
+            sx = old_wsp[0, q_old]
+            sy = old_wsp[1, q_old]
+            sz = old_wsp[2, q_old]
+            if sx == 0.0 and sy == 0.0 and sz == 0.0:
+                continue
+            w = old_wslot[q_old]
+            if near[w, i] == 0:
+                lost_of[i] += 1
+                continue
+            for q in range(wstart[i], wstart[i + 1]):
+                if wslot[q] == w:
+                    wsp[0, q] = sx
+                    wsp[1, q] = sy
+                    wsp[2, q] = sz
+    return wstart, wslot, wsp, wdel, lost_of.sum()
 
 
 @kernel
-def rebuild(order_cell_size, skin, pos, vel, omg, frc, trq, scal, ids, wtype, wpar, whist, wdel,
-            xref, old_start, old_pj, old_hist):
+def rebuild(order_cell_size, skin, pos, vel, omg, frc, trq, scal, ids, wtype, wpar,
+            xref, old_start, old_pj, old_hist, old_wstart, old_wslot, old_wsp):
     """Sort the particles by cell, reorder every per-particle array in place, build the lists.
 
-    scal: (K, N) per-particle scalars; whist: (W, 3, N) wall springs; wdel (W, N) wall
-    overlaps (zeroed); xref receives the positions at this build.
-    Returns (start, pi, pj, rstart, rpair, hist, wstart, wslot, lost).
+    scal: (K, N) per-particle scalars; old_*: the pair and wall lists and springs of the
+    previous build (in the old order); xref receives the positions at this build.
+    Returns (start, pi, pj, rstart, rpair, hist, wstart, wslot, wsp, wdel, lost).
     """
     order, cell_start, cell_of, nx, ny, nz = sort_by_cell(pos, order_cell_size)
     for a in (pos, vel, omg, frc, trq, scal):
         permute_columns(a, order)
-    for w in range(whist.shape[0]):
-        permute_columns(whist[w], order)
     tmp = ids.copy()
     for k in range(order.shape[0]):
         ids[k] = tmp[order[k]]
@@ -272,5 +283,6 @@ def rebuild(order_cell_size, skin, pos, vel, omg, frc, trq, scal, ids, wtype, wp
     start, pi, pj = build_pairs(pos, scal[0], skin, cell_start, cell_of, nx, ny, nz)
     rstart, rpair = reverse_index(pos.shape[1], pj)
     hist, lost = transfer_history(order, start, pj, old_start, old_pj, old_hist)
-    wstart, wslot, wall_lost = wall_neighbours(pos, scal[0], skin, wtype, wpar, whist, wdel)
-    return start, pi, pj, rstart, rpair, hist, wstart, wslot, lost + wall_lost
+    wstart, wslot, wsp, wdel, wall_lost = wall_neighbours(pos, scal[0], skin, wtype, wpar, order,
+                                                          old_wstart, old_wslot, old_wsp)
+    return start, pi, pj, rstart, rpair, hist, wstart, wslot, wsp, wdel, lost + wall_lost

@@ -344,10 +344,10 @@ def check_state(sim: System, max_overlap_fraction: float) -> None:
                               f"exceeds {max_overlap_fraction} x radius at step {sim.steps} (t = {sim.time:.6f} s)")
     wdel = a["wall_overlap"]
     if wdel.size:
-        frac = wdel / r[None, :]
-        s, k = np.unravel_index(int(np.argmax(frac)), frac.shape)
-        if frac[s, k] > max_overlap_fraction:
-            raise BlowUpError(f"wall overlap {wdel[s, k]:.3e} m of grain {a['particle'][k]} exceeds "
+        frac = wdel / r[a["wall_particle"]]
+        q = int(np.argmax(frac))
+        if frac[q] > max_overlap_fraction:
+            raise BlowUpError(f"wall overlap {wdel[q]:.3e} m of grain {a['particle'][a['wall_particle'][q]]} exceeds "
                               f"{max_overlap_fraction} x radius at step {sim.steps} (t = {sim.time:.6f} s)")
 
 

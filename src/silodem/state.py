@@ -8,7 +8,9 @@ dicts with string keys, numpy arrays and scalars, numpy random Generators (their
 generator's state), the protocol classes in ``CLASSES`` (their ``vars()``, recursively) and
 the frozen dataclasses in ``DATACLASSES``.  Anything else, or one object reached twice (a
 shared reference the format would split), fails at save time naming its attribute path and
-type, so a new attribute of an unsupported type is caught by the tests, not dropped.
+type, so a new attribute of an unsupported type is caught by the tests, not dropped.  A class
+in ``CLASSES`` may define ``_restored()``, called once its vars are set, to upgrade the
+attributes of a file written by an older silodem.
 """
 from __future__ import annotations
 
@@ -130,6 +132,8 @@ def _decode(node, arrays):
             cls = getattr(importlib.import_module(table[name]), name)
             obj = object.__new__(cls)
             obj.__dict__.update({k: _decode(v, arrays) for k, v in node["vars"].items()})
+            if hasattr(obj, "_restored"):
+                obj._restored()          # the class's upgrade of a layout saved by an older silodem
             return obj
     raise StateFormatError(f"unknown node {sorted(node)}")
 

@@ -169,8 +169,10 @@ class System:
         self._zprev = self._pos[2].copy()
         self._walls = []
         self._wtype, self._wpar, self._wowner = encode_walls([])
-        self._whist = np.zeros((0, 3, n))
-        self._wdel = np.zeros((0, n))
+        self._wstart = np.zeros(n + 1, dtype=np.int64)    # wall list (CSR over particles)
+        self._wslot = np.zeros(0, dtype=np.int64)
+        self._wsp = np.zeros((3, 0))                     # springs [m] of the listed wall slots
+        self._wdel = np.zeros(0)                         # their overlaps [m]
         self._ev_f = np.empty((1024, N_EVENT_FIELDS))
         self._ev_i = np.empty(1024, dtype=np.int64)
         self._nev = 0
@@ -273,14 +275,15 @@ class System:
     def _wall_changed(self, index):
         """Re-encode the walls; the contact history of wall ``index`` starts from zero."""
         wtype, wpar, owner = encode_walls(self._walls)
-        n = self.n_particles
-        whist = np.zeros((wtype.size, 3, n))
-        keep = [s for s in range(self._wowner.size) if self._wowner[s] != index]
-        new_slots = [s for s in range(owner.size) if owner[s] != index]
-        whist[new_slots] = self._whist[keep]
+        renumber = np.full(self._wowner.size, -1, dtype=np.int64)     # old slot -> new slot
+        renumber[self._wowner != index] = np.flatnonzero(owner != index)
+        slot = renumber[self._wslot]
+        kept = slot >= 0
+        particle = self._slot_particles()
+        counts = np.bincount(particle[kept], minlength=self.n_particles)
+        self._wstart = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        self._wslot, self._wsp = slot[kept], np.ascontiguousarray(self._wsp[:, kept])
         self._wtype, self._wpar, self._wowner = wtype, wpar, owner
-        self._whist = whist
-        self._wdel = np.zeros((wtype.size, n))
         self._rebuild()          # the wall lists
         self._evaluate_forces()
 
@@ -292,10 +295,10 @@ class System:
         else:
             old = (self._start, self._pj, self._hist)
         out = rebuild(self._cell_size, self.skin, self._pos, self._vel, self._omg, self._frc,
-                      self._trq, self._scal, self._ids, self._wtype, self._wpar, self._whist,
-                      self._wdel, self._xref, *old)
+                      self._trq, self._scal, self._ids, self._wtype, self._wpar, self._xref, *old,
+                      self._wstart, self._wslot, self._wsp)
         (self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
-         self._wstart, self._wslot, lost) = out
+         self._wstart, self._wslot, self._wsp, self._wdel, lost) = out
         self._check_lost(lost)
         npair = self._pi.size
         self._pf = np.zeros((3, npair))
@@ -315,7 +318,7 @@ class System:
                     self._hist, self._pf, self._pt, self._pdel, self.contact.as_array(), 0.0)
         particle_forces(self._pos, self._vel, self._omg, self._frc, self._trq, self._scal,
                         self._start, self._rstart, self._rpair, self._pf, self._pt, self._pdel,
-                        self._wstart, self._wslot, self._wtype, self._wpar, self._whist, self._wdel,
+                        self._wstart, self._wslot, self._wtype, self._wpar, self._wsp, self._wdel,
                         self.wall_contact.as_array(), self.gravity, 0.0, 0.0)
 
     def step(self, n: int = 1) -> None:
@@ -328,13 +331,13 @@ class System:
                       self._trq, self._scal, self._ids, self._xref, self._zprev,
                       self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
                       self._pf, self._pt, self._pdel, self._wstart, self._wslot, self._wtype,
-                      self._wpar, self._whist, self._wdel, self.contact.as_array(),
+                      self._wpar, self._wsp, self._wdel, self.contact.as_array(),
                       self.wall_contact.as_array(), self.gravity, self.skin,
                       self._cell_size, self.crossing_plane_z, self.refeed_below,
                       self.refeed_shift, self._ev_f, self._ev_i, self._nev)
         (done, nreb, lost, self._start, self._pi, self._pj, self._rstart, self._rpair, self._hist,
-         self._pf, self._pt, self._pdel, self._wstart, self._wslot, self._ev_f, self._ev_i,
-         self._nev) = out
+         self._pf, self._pt, self._pdel, self._wstart, self._wslot, self._wsp, self._wdel,
+         self._ev_f, self._ev_i, self._nev) = out
         self.steps += done
         self.time += done * self.dt
         self.rebuilds += nreb
@@ -366,7 +369,7 @@ class System:
         moved = np.zeros(self.n_particles, dtype=bool)
         moved[k] = True
         self._hist[:, moved[self._pi] | moved[self._pj]] = 0.0
-        self._whist[:, :, k] = 0.0
+        self._wsp[:, np.repeat(moved, np.diff(self._wstart))] = 0.0
         self._frc[:, k] = self._scal[MASS][k] * self.gravity[:, None]
         self._trq[:, k] = 0.0
         self._rebuild()
@@ -401,8 +404,7 @@ class System:
         self._ids = np.concatenate([self._ids, np.arange(n, n + k, dtype=np.int64)])
         self._xref = self._pos.copy()
         self._zprev = self._pos[2].copy()
-        self._whist = np.ascontiguousarray(np.concatenate([self._whist, np.zeros((self._whist.shape[0], 3, k))], axis=2))
-        self._wdel = np.zeros((self._wdel.shape[0], n + k))
+        self._wstart = np.concatenate([self._wstart, np.full(k, self._wstart[-1], dtype=np.int64)])
         self._start = np.concatenate([self._start, np.full(k, self._start[-1], dtype=self._start.dtype)])
         self._rebuild()
         self.rebuilds += 1
@@ -444,12 +446,27 @@ class System:
         """Views of the state in the engine's internal (cell-sorted) order, for fast
         statistics: 'position', 'velocity', 'angular_velocity' (3, N), 'radius', 'mass' (N,),
         'particle' (N,) the user index of each column; 'pair_i', 'pair_j', 'pair_overlap' (P,)
-        the Verlet pairs (columns) and their overlaps [m]; 'wall_overlap' (S, N).  Do not
-        modify them."""
+        the Verlet pairs (columns) and their overlaps [m]; 'wall_particle', 'wall_overlap' (Q,)
+        the listed wall slots (the column of each) and their overlaps [m].  Do not modify them."""
         return {"position": self._pos, "velocity": self._vel, "angular_velocity": self._omg,
                 "radius": self._scal[RADIUS], "mass": self._scal[MASS], "particle": self._ids,
                 "pair_i": self._pi, "pair_j": self._pj, "pair_overlap": self._pdel,
+                "wall_particle": self._slot_particles(),
                 "wall_overlap": self._wdel}
+
+    def _slot_particles(self) -> np.ndarray:
+        """The column (internal index) of each listed wall slot (Q,)."""
+        return np.repeat(np.arange(self.n_particles), np.diff(self._wstart))
+
+    def _restored(self) -> None:
+        """Called by silodem.state after loading: a System saved before the wall springs were
+        kept per listed slot (fills and checkpoints written until 2026-12-18 hold them per slot
+        and grain, (S, 3, N), the overlaps (S, N)) gets the same values in the listed slots."""
+        if "_whist" in vars(self):
+            particle = self._slot_particles()
+            self._wsp = np.ascontiguousarray(self._whist[self._wslot, :, particle].T)
+            self._wdel = np.ascontiguousarray(self._wdel[self._wslot, particle])
+            del self._whist
 
     def memory_bytes(self) -> int:
         """Bytes held by the engine's arrays: particle state, neighbour and wall lists, contact
@@ -518,10 +535,11 @@ class System:
     def wall_contacts(self) -> dict:
         """Particle-wall contacts: {'particle', 'wall' (index in walls), 'overlap' [m]}, one row
         per contact point (a sphere seated in the orifice touches two rim points)."""
-        slot, k = np.nonzero(self._wdel > 0)
-        part, wall = self._ids[k], self._wowner[slot]
+        sel = np.flatnonzero(self._wdel > 0)
+        k = self._slot_particles()[sel]
+        part, wall = self._ids[k], self._wowner[self._wslot[sel]]
         order = np.lexsort((wall, part))
-        return {"particle": part[order], "wall": wall[order], "overlap": self._wdel[slot, k][order]}
+        return {"particle": part[order], "wall": wall[order], "overlap": self._wdel[sel][order]}
 
     def max_overlap(self) -> float:
         """Largest overlap [m] of any contact, particle-particle or particle-wall."""

@@ -58,7 +58,7 @@ def fill_overlaps(path) -> dict:
     r, d = a["radius"], a["pair_overlap"]
     touching = d > 0
     rel = d[touching] / np.minimum(r[a["pair_i"][touching]], r[a["pair_j"][touching]])
-    w = a["wall_overlap"] / r[None, :]
+    w = a["wall_overlap"] / r[a["wall_particle"]]
     return {"fill_overlap_mean": float(rel.mean()) if rel.size else 0.0,
             "fill_overlap_p99": float(np.percentile(rel, 99)) if rel.size else 0.0,
             "fill_overlap_max": float(rel.max()) if rel.size else 0.0,
