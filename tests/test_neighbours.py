@@ -352,9 +352,9 @@ def test_wall_lists_find_every_wall_contact():
 def test_wall_springs_are_carried_over_a_rebuild():
     """Frictional grains sliding on the floor of a cylinder (a layer with random horizontal
     velocities, gravity tilted towards an arc of them against the wall): a rebuild with
-    another skin reorders them by cell and lists every wall slot afresh, and each grain keeps the spring of each wall slot
-    it touches, exactly; the next step's forces are those of a copy stepped without it (to
-    the round-off of the reordered pair sums)."""
+    another skin reorders them by cell and lists every wall slot afresh, and each grain keeps
+    the spring of each wall slot it touches, exactly; the next step's forces are those of a
+    copy stepped without it (to the round-off of the reordered pair sums)."""
     rng = np.random.default_rng(6200)
     r, radius = 1e-3, 12e-3
     x, y = np.meshgrid(np.arange(-11e-3, 11.1e-3, 2.2e-3), np.arange(-11e-3, 11.1e-3, 2.2e-3))

@@ -108,8 +108,8 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
     par, wall_par: contact parameters of particle pairs and of walls (ContactParams.as_array).
 
     Returns (steps_done, nrebuild, lost, start, pi, pj, rstart, rpair, hist, pf, pt, pdel,
-    wstart, wslot, wsp, wdel, ev_f, ev_i, nev).  It stops early only if a rebuild lost a contact history
-    (lost > 0).
+    wstart, wslot, wsp, wdel, ev_f, ev_i, nev).  It stops early only if a rebuild lost a
+    contact history (lost > 0).
     """
     nrebuild = 0
     lost = 0

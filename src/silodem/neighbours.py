@@ -3,10 +3,11 @@ wall slots each particle can reach.
 
 A rebuild (``rebuild``) sorts the particles by the linear index of their cell (counting sort,
 so the order is deterministic and spatially local), builds the pairs (i < j) whose gap is below
-the skin, the reverse index used to gather forces per particle in a fixed order, and carries
-the tangential contact history of every old pair and wall slot over to the new lists.  Every size is counted
-before it is allocated, so nothing can overflow; a contact whose history would not survive a
-rebuild is counted and reported by the caller (``lost``), never silently dropped.
+the skin, the reverse index used to gather forces per particle in a fixed order, the wall
+slots within reach, and carries the tangential contact history of every old pair and wall slot
+over to the new lists.  Every size is counted before it is allocated, so nothing can overflow;
+a contact whose history would not survive a rebuild is counted and reported by the caller
+(``lost``), never silently dropped.
 """
 import numpy as np
 from numba import prange

@@ -347,7 +347,8 @@ def check_state(sim: System, max_overlap_fraction: float) -> None:
         frac = wdel / r[a["wall_particle"]]
         q = int(np.argmax(frac))
         if frac[q] > max_overlap_fraction:
-            raise BlowUpError(f"wall overlap {wdel[q]:.3e} m of grain {a['particle'][a['wall_particle'][q]]} exceeds "
+            grain = a["particle"][a["wall_particle"][q]]
+            raise BlowUpError(f"wall overlap {wdel[q]:.3e} m of grain {grain} exceeds "
                               f"{max_overlap_fraction} x radius at step {sim.steps} (t = {sim.time:.6f} s)")
 
 
