@@ -203,7 +203,8 @@ def test_small_orifice_clogs_and_the_run_ends(tmp_path):
 
 def test_blow_up_is_reported_with_step_and_grain(tmp_path):
     """An overlap above checks.max_overlap_fraction stops the run with a message naming the
-    step and the grains (CLI exit code 3); a non-finite state is caught the same way."""
+    step and the grains (CLI exit code 3), a wall overlap its grain; a non-finite state is
+    caught the same way."""
     import silodem
     from silodem.silo import BlowUpError, check_state
     spec_file = tmp_path / "s.yaml"
@@ -217,6 +218,13 @@ def test_blow_up_is_reported_with_step_and_grain(tmp_path):
     a["velocity"][1, np.flatnonzero(a["particle"] == 1)[0]] = np.nan     # as a blow-up would
     with pytest.raises(BlowUpError, match="non-finite velocity of grain 1 at step 0"):
         check_state(sim, 0.5)
+    # a wall overlap names its grain: grain 1 pressed 0.3 r into the floor between two at rest,
+    # the one before it in reach of the cylinder too (two listed wall slots)
+    walls = [silodem.Plane((0, 0, 0), (0, 0, 1)), silodem.Cylinder(7.05e-3)]
+    sim = silodem.System([[-6e-3, 0, 1e-3], [0, 0, 0.7e-3], [3e-3, 0, 1e-3]], [1e-3] * 3, 2400.0, walls=walls)
+    check_state(sim, 0.5)
+    with pytest.raises(BlowUpError, match="wall overlap 3.000e-04 m of grain 1 exceeds 0.2 x radius"):
+        check_state(sim, 0.2)
 
 
 def test_shared_fill_and_snapshot(tmp_path):
