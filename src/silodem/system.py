@@ -369,7 +369,7 @@ class System:
         moved = np.zeros(self.n_particles, dtype=bool)
         moved[k] = True
         self._hist[:, moved[self._pi] | moved[self._pj]] = 0.0
-        self._wsp[:, np.repeat(moved, np.diff(self._wstart))] = 0.0
+        self._wsp[:, moved[self._slot_particles()]] = 0.0
         self._frc[:, k] = self._scal[MASS][k] * self.gravity[:, None]
         self._trq[:, k] = 0.0
         self._rebuild()
