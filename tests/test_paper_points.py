@@ -155,10 +155,16 @@ def test_paper_points_table_names_bad_entries():
 
 
 def test_dry_run_plans_the_ten_points(tmp_path):
-    stats = dry_run_jobs(copy_checkout(tmp_path), "paper_points")
+    """`paper_points` plans every run of the config, its fill and the tables;
+    `paper_points_ten` the ten points' fills and runs alone (no extra, no table)."""
+    work = copy_checkout(tmp_path)
+    stats = dry_run_jobs(work, "paper_points")
     n = len(paper_points_table(CONFIG))
     assert stats["paper_points_run"] == n and stats["paper_points_fill"] == n
     assert stats["paper_points_table"] == 1
+    stats = dry_run_jobs(work, "paper_points_ten")
+    assert stats["paper_points_run"] == 10 and stats["paper_points_fill"] == 10
+    assert "paper_points_table" not in stats
 
 
 def test_priorities_put_the_longest_chains_first():

@@ -1,6 +1,7 @@
 # The paper's own ten simulations at its scale (README: "The paper's ten simulations"), from
 # their own config file (config key paper_points_config, default config/paper_points.yaml).
-# `snakemake --cores 2 paper_points`; not part of `all` (the figures overlay the shipped
+# `snakemake --cores 2 paper_points` (every run and the tables), `snakemake --cores 2
+# paper_points_ten` (the runs of `points:` alone, the paper's ten); not part of `all` (the figures overlay the shipped
 # reduction in reference/paper_points/, config key paper_points_reference).
 import yaml
 from snakemake.utils import validate as _validate
@@ -12,6 +13,8 @@ with open(PP_CONFIG_FILE) as _f:
 _validate(PP, "../schemas/paper_points.schema.yaml")
 PP_RUNS = {r["name"]: r for r in paper_points_table(PP)}
 PP_DIR = PP.get("results_dir", "results/paper_points")
+# the runs of `points:` (the paper's ten), without the extras beside them
+PP_POINT_RUNS = [name for name, r in PP_RUNS.items() if r["group"] in PP["points"]]
 # the longest chains (fill, then discharge) first: on two cores the campaign then ends with
 # the short case-B runs, not with a 40-minute discharge started last
 PP_PRIORITY = paper_points_priorities(list(PP_RUNS.values()))
@@ -91,3 +94,8 @@ rule paper_points_table:
 rule paper_points:
     input:
         rules.paper_points_table.output,
+
+
+rule paper_points_ten:
+    input:
+        [f"{PP_DIR}/runs/{name}.nc" for name in PP_POINT_RUNS],
