@@ -315,20 +315,20 @@ def test_shipped_layered_fill_comparison_is_its_own_reduction():
 
 def test_shipped_fill_levers_comparison_and_unchanged_case_B():
     """reference/paper_points/fill_tc50_ke1e-4/: the regeneration before case A's fills
-    settled at 1e-2 m g r and stepped at t_c / 25, with its config, which differs from the
-    current one only there; its comparison_fill_levers.csv is protocol_comparison of the
-    top-level case A against it; and case B, whose config did not change, made the same
-    crossings in both regenerations."""
+    settled at 1e-2 m g r and stepped at t_c / 25 (fill_tc25_ke1e-2/, session 10), with its
+    config, which differs from that one's only there; its comparison_fill_levers.csv is
+    protocol_comparison of fill_tc25_ke1e-2/'s case A against it; and case B, whose config
+    did not change between the two, made the same crossings in both regenerations."""
     from siloflow.io import read_table
     from siloflow.paper_points import protocol_comparison
 
     folder = REF / "fill_tc50_ke1e-4"
     before = yaml.safe_load((folder / "config.yaml").read_text())
-    after = copy.deepcopy(CONFIG)
+    after = yaml.safe_load((REF / "fill_tc25_ke1e-2/config.yaml").read_text())
     assert after["points"]["A"]["spec"]["fill"] == {"layers": 16, "ke_threshold": 1.0e-2, "dt_fraction": 0.04}
     after["points"]["A"]["spec"]["fill"] = {"layers": 16}
     assert before == after
-    old, new = read_table(folder / "points.csv"), read_table(REF / "points.csv")
+    old, new = read_table(folder / "points.csv"), read_table(REF / "fill_tc25_ke1e-2/points.csv")
     assert list(old.name) == list(new.name)
     shipped = read_table(folder / "comparison_fill_levers.csv")
     pd.testing.assert_frame_equal(shipped, protocol_comparison(new, old, groups=["A"]), check_dtype=False, rtol=1e-9)
@@ -336,6 +336,48 @@ def test_shipped_fill_levers_comparison_and_unchanged_case_B():
     assert len(b_new) == 9
     for q in ("W", "W_err", "steady_crossings", "n_particles", "fill_height"):
         assert (b_new[q].values == b_old.loc[b_new.index, q].values).all(), q
+
+
+def test_shipped_session_12_levers_comparison_and_unchanged_soft_runs():
+    """reference/paper_points/fill_tc25_ke1e-2/: the regeneration before the levers of
+    session 12 (case A's fills at t_c / 12.5 and its discharges with a 0.14 r_f skin; case
+    B's stiff fills settled at 1e-2 m g r and poured at t_c / 25), with its config, which
+    differs from the current one only there; its comparison_levers_A.csv and _B.csv are
+    protocol_comparison of the top-level table against it; the paper's-k_n runs, whose
+    specs did not change (their fill written out as the default), made the same crossings."""
+    from siloflow.io import read_table
+    from siloflow.paper_points import protocol_comparison
+
+    folder = REF / "fill_tc25_ke1e-2"
+    before = yaml.safe_load((folder / "config.yaml").read_text())
+    after = copy.deepcopy(CONFIG)
+    a, b = after["points"]["A"]["spec"], after["points"]["B"]["spec"]
+    assert a["fill"]["dt_fraction"] == 0.08 and a["discharge"]["skin_fraction"] == 0.14
+    a["fill"]["dt_fraction"] = 0.04
+    del a["discharge"]["skin_fraction"]
+    assert b.pop("fill") == {"ke_threshold": 1.0e-2, "dt_fraction": 0.04}
+    for g in ("B_soft", "B_soft_coarse", "B_soft_fill_low"):
+        spec = after["extra"][g]["spec"]          # B_soft and B_soft_coarse share one (YAML alias)
+        assert spec.get("fill", {"ke_threshold": 1.0e-4, "dt_fraction": None}) == {
+            "ke_threshold": 1.0e-4, "dt_fraction": None}, g
+        spec.pop("fill", None)
+    assert before == after
+    digests = [{r["name"]: load_spec(r["spec"]).digest() for r in paper_points_table(c)} for c in (before, CONFIG)]
+    changed = {n for n in digests[0] if digests[0][n] != digests[1][n]}
+    assert changed == {r["name"] for r in paper_points_table(CONFIG) if not r["group"].startswith("B_soft")}
+    old, new = read_table(folder / "points.csv"), read_table(REF / "points.csv")
+    assert list(old.name) == list(new.name)
+    for name, groups in (("A", ["A"]), ("B", ["B", "B_fill_high"])):
+        shipped = read_table(folder / f"comparison_levers_{name}.csv")
+        pd.testing.assert_frame_equal(shipped, protocol_comparison(new, old, groups=groups), check_dtype=False,
+                                      rtol=1e-9)
+    soft_old = old[old.group.str.startswith("B_soft")].set_index("name")
+    soft_new = new[new.group.str.startswith("B_soft")].set_index("name")
+    assert len(soft_new) == 3
+    for q in ("W", "W_err", "steady_crossings", "n_particles", "fill_height", "vc_scaled", "phi_B"):
+        assert (soft_new[q].values == soft_old.loc[soft_new.index, q].values).all(), q
+    ten = new[new.group.isin(["A", "B"])]
+    assert len(set(ten.git_revision)) == 1 and set(ten.git_revision).isdisjoint(old.git_revision)
 
 
 def test_shipped_case_B_grains_and_provenance():

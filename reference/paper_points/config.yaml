@@ -37,11 +37,15 @@ points:                         # the paper's ten: one orifice per case, its fiv
       # steps a contact; the discharge keeps the paper's t_c / 50): the fill only prepares a
       # packing at rest.  Each lever measured on a smaller case (README, Levers: the settling
       # criterion, the fill's time step): the packing and the flow moved less than a change
-      # of seed does, the fills cost 30 % and then 46 % less
-      fill: {layers: 16, ke_threshold: 1.0e-2, dt_fraction: 0.04}
+      # of seed does, the fills cost 30 % and then 46 % less; at t_c / 12.5 (0.08, session
+      # 12) 37-41 % less again, the packing and the flow moved as before (README, Levers)
+      fill: {layers: 16, ke_threshold: 1.0e-2, dt_fraction: 0.08}
       # the start-up ends when the crossing rate stops rising, in bins of 20 ms (>= 170
-      # crossings at the steady rate of every chi_f)
-      discharge: {transient_rate_bin: 0.02, max_time: 3.0}
+      # crossings at the steady rate of every chi_f).  Verlet skin 0.14 r_f in the discharge
+      # (the fill's 0.2 r_f before the orifice opens): a cost setting, 1-2 % more
+      # particle-steps per second on whole discharges of the smaller case (README, the engine
+      # at 1e5 grains)
+      discharge: {transient_rate_bin: 0.02, max_time: 3.0, skin_fraction: 0.14}
   B:
     # The paper's case B grains (10 g/cm^3, r_c / r_f = 2.5) with case A's stiffness relative
     # to their weight, k_n d / (m g) = 18,000 for the coarse grains, not the paper's k_n =
@@ -70,6 +74,10 @@ points:                         # the paper's ten: one orifice per case, its fiv
       # rate bins of 0.12 s, as for the paper's k_n (>= 60 crossings each at the pure coarse
       # grains' rate); max_time well above the longest run (pure coarse: about 12 s)
       discharge: {transient_rate_bin: 0.12, max_time: 20.0}
+      # settled at 1e-2 m g r per grain and poured at t_c / 25, as case A (session 12,
+      # README, Levers: measured at chi_f = 0.16 and 0, two seeds: fills 78-79 % cheaper, W
+      # and the profiles moved as a change of seed does; the settled bed 2.4 % taller)
+      fill: {ke_threshold: 1.0e-2, dt_fraction: 0.04}
       # bulk probes every 20 ms (>= 80 samples in every steady window; the default 2 ms gave
       # the same W at chi_f = 0.16 with the paper's k_n, README)
       probes: {interval: 0.02}
@@ -85,9 +93,12 @@ extra:                          # beside the ten, at one chi_f of case B: fill h
     label: case B, paper's k_n = 2000 N/m
     point: B
     chi_f: 0.16
+    # Filled as before (settled at the default 1e-4 m g r, at the discharge's time step): the
+    # stiff grains' fill levers were not measured on these soft ones, which ring after landing
     spec: &soft
       contact: {kn: 2000.0, kt: 571.4285714285714, gamma_n: 0.03, gamma_t: 0.02}
       checks: {max_overlap_fraction: 0.8}
+      fill: {ke_threshold: 1.0e-4, dt_fraction: null}
   B_soft_coarse:
     label: case B, paper's k_n = 2000 N/m, pure coarse
     point: B
