@@ -130,8 +130,15 @@ def test_config_holds_the_paper_s_ten_simulations():
     ratio = math.sqrt(stiff["contact"]["kn"] / soft["contact"]["kn"])
     for k in ("gamma_n", "gamma_t"):
         assert stiff["contact"][k] == pytest.approx(soft["contact"][k] * ratio, rel=0.001)
-    assert {k: v for k, v in stiff.values.items() if k not in ("contact", "checks")} == \
-        {k: v for k, v in soft.values.items() if k not in ("contact", "checks")}
+    # and differ from the paper's contact otherwise only by the guard and the fill: the stiff
+    # grains settle at 1e-2 m g r and pour at t_c / 25, the soft ones at the defaults
+    assert {k: v for k, v in stiff.values.items() if k not in ("contact", "checks", "fill")} == \
+        {k: v for k, v in soft.values.items() if k not in ("contact", "checks", "fill")}
+    levers = ("ke_threshold", "dt_fraction")
+    assert {k: stiff["fill"][k] for k in levers} == {"ke_threshold": 1.0e-2, "dt_fraction": 0.04}
+    assert {k: soft["fill"][k] for k in levers} == {k: DEFAULTS["fill"][k] for k in levers}
+    assert {k: v for k, v in stiff["fill"].items() if k not in levers} == \
+        {k: v for k, v in soft["fill"].items() if k not in levers}
     # every case-B point but the fill-height ones fills to the same height
     heights = {r["group"]: r["spec"]["fill_height"] for r in rows if r["point"] == "B"}
     assert heights.pop("B_fill_high") > 2 * 1.2 * stiff["silo_radius"] > heights.pop("B_soft_fill_low")
