@@ -363,15 +363,15 @@ def test_shipped_session_12_levers_comparison_and_unchanged_soft_runs():
     a["fill"]["dt_fraction"] = 0.04
     del a["discharge"]["skin_fraction"]
     assert b.pop("fill") == {"ke_threshold": 1.0e-2, "dt_fraction": 0.04}
+    default_fill = {k: DEFAULTS["fill"][k] for k in ("ke_threshold", "dt_fraction")}
     for g in ("B_soft", "B_soft_coarse", "B_soft_fill_low"):
         spec = after["extra"][g]["spec"]          # B_soft and B_soft_coarse share one (YAML alias)
-        assert spec.get("fill", {"ke_threshold": 1.0e-4, "dt_fraction": None}) == {
-            "ke_threshold": 1.0e-4, "dt_fraction": None}, g
-        spec.pop("fill", None)
+        assert spec.pop("fill", default_fill) == default_fill, g
     assert before == after
-    digests = [{r["name"]: load_spec(r["spec"]).digest() for r in paper_points_table(c)} for c in (before, CONFIG)]
-    changed = {n for n in digests[0] if digests[0][n] != digests[1][n]}
-    assert changed == {r["name"] for r in paper_points_table(CONFIG) if not r["group"].startswith("B_soft")}
+    rows = paper_points_table(CONFIG)
+    old_digests = {r["name"]: load_spec(r["spec"]).digest() for r in paper_points_table(before)}
+    changed = {r["name"] for r in rows if load_spec(r["spec"]).digest() != old_digests[r["name"]]}
+    assert changed == {r["name"] for r in rows if not r["group"].startswith("B_soft")}
     old, new = read_table(folder / "points.csv"), read_table(REF / "points.csv")
     assert list(old.name) == list(new.name)
     for name, groups in (("A", ["A"]), ("B", ["B", "B_fill_high"])):

@@ -1,8 +1,9 @@
 # The paper's own ten simulations at its scale (README: "The paper's ten simulations"), from
 # their own config file (config key paper_points_config, default config/paper_points.yaml).
 # `snakemake --cores 2 paper_points` (every run and the tables), `snakemake --cores 2
-# paper_points_ten` (the runs of `points:` alone, the paper's ten); not part of `all` (the figures overlay the shipped
-# reduction in reference/paper_points/, config key paper_points_reference).
+# paper_points_ten` (the runs of `points:` alone, the paper's ten); not part of `all` (the
+# figures overlay the shipped reduction in reference/paper_points/, config key
+# paper_points_reference).
 import yaml
 from snakemake.utils import validate as _validate
 from silodem.campaign import paper_points_priorities, paper_points_table
