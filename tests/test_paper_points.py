@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from silodem.campaign import paper_points_priorities, paper_points_table
+from silodem.campaign import list_schedule, paper_points_priorities, paper_points_table
 from silodem.silo import steady_window_start
 from silodem.spec import DEFAULTS, SpecError, load_spec
 from workflow_copy import ROOT, copy_checkout, dry_run_jobs
@@ -185,6 +185,30 @@ def test_priorities_put_the_longest_chains_first():
     assert order[:5] == [f"A_chi{c}_s1" for c in ("1", "0.75", "0.5", "0.25", "0")]
     soft = [n for n in order if n.startswith("B_soft")]
     assert order[-len(soft):] == soft and len(soft) == 3
+
+
+def test_list_schedule_runs_the_ready_job_of_highest_priority():
+    """silodem.campaign.list_schedule (benchmarks/paper_points_schedule.py): on one core the
+    makespan is the sum of the costs; on two, a free core takes the ready job of highest
+    priority, so the same three jobs end after 10 s in one order and 15 s in the other; a
+    discharge waits for its fill while a lower-priority job uses the other core; bad jobs and
+    core counts raise ValueError naming them."""
+    jobs = {"a": (5.0, 0, None), "b": (5.0, 1, None), "c": (10.0, 2, None)}
+    assert list_schedule(jobs, 1)[0] == 20.0
+    makespan, times = list_schedule(jobs, 2)
+    assert makespan == 10.0 and times == {"c": (0.0, 10.0), "b": (0.0, 5.0), "a": (5.0, 10.0)}
+    flipped = {n: (c, -p, b) for n, (c, p, b) in jobs.items()}
+    assert list_schedule(flipped, 2)[0] == 15.0
+    chain = {"fill": (2.0, 5, None), "run": (8.0, 5, "fill"), "other": (9.0, 1, None)}
+    makespan, times = list_schedule(chain, 2)
+    assert times["other"] == (0.0, 9.0) and times["run"] == (2.0, 10.0) and makespan == 10.0
+    assert list_schedule(chain, 3)[0] == 10.0
+    with pytest.raises(ValueError, match="'run' waits for 'nothing'"):
+        list_schedule({"run": (1.0, 0, "nothing")}, 2)
+    with pytest.raises(ValueError, match="wait for each other"):
+        list_schedule({"x": (1.0, 0, "y"), "y": (1.0, 0, "x")}, 2)
+    with pytest.raises(ValueError, match="cores = 0"):
+        list_schedule(jobs, 0)
 
 
 def test_tiny_campaign_end_to_end(tmp_path):

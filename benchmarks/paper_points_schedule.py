@@ -1,0 +1,87 @@
+"""Wall time of the paper's points on a number of cores, from the job costs of a run already made.
+
+Takes each run's fill and discharge seconds from a paper-points table (``points.csv``:
+``fill_job_wall_s`` and ``run_job_wall_s``, Snakemake's benchmark wall seconds of each
+1-thread job) and schedules them as ``snakemake --cores N`` does with the workflow's
+priorities (``silodem.campaign.paper_points_priorities``; a run's discharge after its fill;
+``silodem.campaign.list_schedule``).  Prints per core count the job seconds over the cores (the
+bound at full use), the longest fill + discharge chain (the bound with enough cores), the
+makespan in the workflow's priority order and in the reverse order, and, with every job's
+cost drawn anew within +-``--jitter`` (a machine whose speed varies), the mean and the largest
+makespan over full use.  Numba's compilation in a fresh checkout (about a minute in each of
+the first jobs) is not in the costs.
+
+    python benchmarks/paper_points_schedule.py                         # the ten, 1-16 cores
+    python benchmarks/paper_points_schedule.py --runs all --cores 2    # the fourteen
+"""
+import argparse
+import pathlib
+import sys
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from silodem.campaign import list_schedule, paper_points_priorities, paper_points_table
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+
+
+def jobs_of(costs: pd.DataFrame, names, priority) -> dict:
+    """list_schedule's jobs: each run's fill, then its discharge, at the run's priority."""
+    jobs = {}
+    for n in names:
+        jobs[f"fill {n}"] = (costs.loc[n, "fill_job_wall_s"], priority[n], None)
+        jobs[f"run {n}"] = (costs.loc[n, "run_job_wall_s"], priority[n], f"fill {n}")
+    return jobs
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--points", type=pathlib.Path, default=REPO / "reference/paper_points/points.csv",
+                    help="paper-points table with the job costs (default: the shipped reduction)")
+    ap.add_argument("--config", type=pathlib.Path, default=REPO / "config/paper_points.yaml",
+                    help="paper-points config whose priorities order the jobs")
+    ap.add_argument("--runs", choices=["ten", "all"], default="ten",
+                    help="ten: the runs of `points:` (snakemake paper_points_ten); all: with the extras")
+    ap.add_argument("--cores", type=int, nargs="+", default=[1, 2, 4, 8, 16])
+    ap.add_argument("--jitter", type=float, default=0.1, help="relative spread of each job's cost")
+    ap.add_argument("--samples", type=int, default=300)
+    args = ap.parse_args()
+    for path in (args.points, args.config):
+        if not path.is_file():
+            sys.exit(f"error: {path} not found")
+    config = yaml.safe_load(args.config.read_text())
+    rows = paper_points_table(config)
+    priority = paper_points_priorities(rows)
+    names = [r["name"] for r in rows if args.runs == "all" or r["group"] in config["points"]]
+    costs = pd.read_csv(args.points, comment="#").set_index("name")
+    missing = sorted(set(names) - set(costs.index))
+    if missing:
+        sys.exit(f"error: {args.points} has no costs for the runs {missing} of {args.config}")
+    reverse = {n: -p for n, p in priority.items()}
+    chain = max(costs.loc[n, "fill_job_wall_s"] + costs.loc[n, "run_job_wall_s"] for n in names)
+    total = sum(costs.loc[n, "fill_job_wall_s"] + costs.loc[n, "run_job_wall_s"] for n in names)
+    print(f"{len(names)} runs, {total:.0f} s of job time, longest chain {chain / 60:.1f} min; "
+          f"costs from {args.points}")
+    print(f"{'cores':>5s} {'full use':>9s} {'priority':>9s} {'reversed':>9s} "
+          f"{'jitter: mean over full use':>27s} {'largest':>8s}   [min]")
+    rng = np.random.default_rng(1)
+    for cores in args.cores:
+        makespan, _ = list_schedule(jobs_of(costs, names, priority), cores)
+        reversed_, _ = list_schedule(jobs_of(costs, names, reverse), cores)
+        loss = []
+        for _ in range(args.samples):
+            drawn = costs.copy()
+            for col in ("fill_job_wall_s", "run_job_wall_s"):
+                drawn[col] = costs[col] * rng.uniform(1 - args.jitter, 1 + args.jitter, len(costs))
+            jobs = jobs_of(drawn, names, priority)
+            bound = max(sum(c for c, _, _ in jobs.values()) / cores,
+                        max(drawn.loc[n, "fill_job_wall_s"] + drawn.loc[n, "run_job_wall_s"] for n in names))
+            loss.append(list_schedule(jobs, cores)[0] - bound)
+        print(f"{cores:5d} {max(total / cores, chain) / 60:9.1f} {makespan / 60:9.1f} {reversed_ / 60:9.1f} "
+              f"{np.mean(loss) / 60:27.2f} {np.max(loss) / 60:8.2f}")
+
+
+if __name__ == "__main__":
+    main()
