@@ -4,11 +4,11 @@ Takes each run's fill and discharge seconds from a paper-points table (``points.
 ``fill_job_wall_s`` and ``run_job_wall_s``, Snakemake's benchmark wall seconds of each
 1-thread job) and schedules them as ``snakemake --cores N`` does with the workflow's
 priorities (``silodem.campaign.paper_points_priorities``; a run's discharge after its fill;
-``silodem.campaign.list_schedule``).  Prints per core count the job seconds over the cores (the
-bound at full use), the longest fill + discharge chain (the bound with enough cores), the
+``silodem.campaign.list_schedule``).  Prints per core count the bound (the job seconds over the
+cores at full use, or the longest fill + discharge chain once there are enough cores), the
 makespan in the workflow's priority order and in the reverse order, and, with every job's
 cost drawn anew within +-``--jitter`` (a machine whose speed varies), the mean and the largest
-makespan over full use.  Numba's compilation in a fresh checkout (about a minute in each of
+makespan over its bound.  Numba's compilation in a fresh checkout (about a minute in each of
 the first jobs) is not in the costs.
 
     python benchmarks/paper_points_schedule.py                         # the ten, 1-16 cores
@@ -64,8 +64,8 @@ def main():
     total = sum(costs.loc[n, "fill_job_wall_s"] + costs.loc[n, "run_job_wall_s"] for n in names)
     print(f"{len(names)} runs, {total:.0f} s of job time, longest chain {chain / 60:.1f} min; "
           f"costs from {args.points}")
-    print(f"{'cores':>5s} {'full use':>9s} {'priority':>9s} {'reversed':>9s} "
-          f"{'jitter: mean over full use':>27s} {'largest':>8s}   [min]")
+    print(f"{'cores':>5s} {'bound':>9s} {'priority':>9s} {'reversed':>9s} "
+          f"{'jitter: mean over bound':>27s} {'largest':>8s}   [min]")
     rng = np.random.default_rng(1)
     for cores in args.cores:
         makespan, _ = list_schedule(jobs_of(costs, names, priority), cores)

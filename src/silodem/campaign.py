@@ -1,4 +1,5 @@
-"""Run specs of a campaign: the workflow's (case, chi_f, R, seed) -> a silodem run spec."""
+"""Run specs of a campaign: the workflow's (case, chi_f, R, seed) -> a silodem run spec; the
+priorities of the paper-points jobs and the wall time of a set of jobs on N cores."""
 from __future__ import annotations
 
 import copy
@@ -155,7 +156,7 @@ def list_schedule(jobs: dict, cores: int) -> tuple[float, dict]:
     ready job of highest priority (ties by name).  ``jobs``: name -> (seconds, priority,
     prerequisite name or None); a job is ready once its prerequisite has ended.  Returns the
     makespan and name -> (start, end) [s].  Raises ValueError for a prerequisite that is not
-    a job, or ``cores`` < 1."""
+    a job, jobs that wait for each other, or ``cores`` < 1."""
     if cores < 1:
         raise ValueError(f"cores = {cores!r}: need at least 1")
     for name, (_, _, before) in jobs.items():
