@@ -203,6 +203,9 @@ def test_list_schedule_runs_the_ready_job_of_highest_priority():
     makespan, times = list_schedule(chain, 2)
     assert times["other"] == (0.0, 9.0) and times["run"] == (2.0, 10.0) and makespan == 10.0
     assert list_schedule(chain, 3)[0] == 10.0
+    # a core freed while the fill still runs does not start its discharge
+    makespan, times = list_schedule({"fill": (5.0, 5, None), "run": (1.0, 5, "fill"), "other": (1.0, 1, None)}, 2)
+    assert times["run"] == (5.0, 6.0) and makespan == 6.0
     with pytest.raises(ValueError, match="'run' waits for 'nothing'"):
         list_schedule({"run": (1.0, 0, "nothing")}, 2)
     with pytest.raises(ValueError, match="wait for each other"):
