@@ -36,6 +36,17 @@ def jobs_of(costs: pd.DataFrame, names, priority) -> dict:
     return jobs
 
 
+def chain_seconds(costs: pd.DataFrame, names) -> pd.Series:
+    """Each run's fill and discharge seconds together."""
+    return costs.loc[names, "fill_job_wall_s"] + costs.loc[names, "run_job_wall_s"]
+
+
+def bound(costs: pd.DataFrame, names, cores: int) -> float:
+    """No schedule ends sooner [s]: the job seconds over the cores, or the longest chain."""
+    chains = chain_seconds(costs, names)
+    return max(chains.sum() / cores, chains.max())
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--points", type=pathlib.Path, default=REPO / "reference/paper_points/points.csv",
@@ -60,14 +71,13 @@ def main():
     if missing:
         sys.exit(f"error: {args.points} has no costs for the runs {missing} of {args.config}")
     reverse = {n: -p for n, p in priority.items()}
-    chain = max(costs.loc[n, "fill_job_wall_s"] + costs.loc[n, "run_job_wall_s"] for n in names)
-    total = sum(costs.loc[n, "fill_job_wall_s"] + costs.loc[n, "run_job_wall_s"] for n in names)
-    print(f"{len(names)} runs, {total:.0f} s of job time, longest chain {chain / 60:.1f} min; "
+    chains = chain_seconds(costs, names)
+    print(f"{len(names)} runs, {chains.sum():.0f} s of job time, longest chain {chains.max() / 60:.1f} min; "
           f"costs from {args.points}")
     print(f"{'cores':>5s} {'bound':>9s} {'priority':>9s} {'reversed':>9s} "
           f"{'jitter: mean over bound':>27s} {'largest':>8s}   [min]")
-    rng = np.random.default_rng(1)
     for cores in args.cores:
+        rng = np.random.default_rng([1, cores])      # each row's draws independent of the others
         makespan, _ = list_schedule(jobs_of(costs, names, priority), cores)
         reversed_, _ = list_schedule(jobs_of(costs, names, reverse), cores)
         loss = []
@@ -75,11 +85,8 @@ def main():
             drawn = costs.copy()
             for col in ("fill_job_wall_s", "run_job_wall_s"):
                 drawn[col] = costs[col] * rng.uniform(1 - args.jitter, 1 + args.jitter, len(costs))
-            jobs = jobs_of(drawn, names, priority)
-            bound = max(sum(c for c, _, _ in jobs.values()) / cores,
-                        max(drawn.loc[n, "fill_job_wall_s"] + drawn.loc[n, "run_job_wall_s"] for n in names))
-            loss.append(list_schedule(jobs, cores)[0] - bound)
-        print(f"{cores:5d} {max(total / cores, chain) / 60:9.1f} {makespan / 60:9.1f} {reversed_ / 60:9.1f} "
+            loss.append(list_schedule(jobs_of(drawn, names, priority), cores)[0] - bound(drawn, names, cores))
+        print(f"{cores:5d} {bound(costs, names, cores) / 60:9.1f} {makespan / 60:9.1f} {reversed_ / 60:9.1f} "
               f"{np.mean(loss) / 60:27.2f} {np.max(loss) / 60:8.2f}")
 
 
