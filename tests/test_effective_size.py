@@ -6,9 +6,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
+from conftest import plotted_points  # noqa: E402
 from siloflow import effective_size as es  # noqa: E402
 from siloflow import models  # noqa: E402
 
@@ -87,8 +89,9 @@ def test_constants_figure_and_bad_input(tmp_path):
     assert constants["beverloo_k_d43"]["value"] == table[(table.model == "beverloo")
                                                           & (table.definition == "d43")].k.iloc[0]
     fig = es.figure(tmp_path / "es.pdf", table)
-    assert (tmp_path / "es.pdf").stat().st_size > 1000 and (tmp_path / "es.png").stat().st_size > 1000
     assert len(fig.axes) == 2 and fig.axes[0].get_title().endswith("smallest d43")
+    eq8 = table[table.model == "eq8"].set_index("definition").reindex(list(es.DEFINITIONS))
+    np.testing.assert_allclose(plotted_points(fig.axes[0])[:, 1], 100 * eq8.rms_minus_d43.values, rtol=1e-12)
     with pytest.raises(ValueError, match=r"no grain radii for case\(s\) \['B'\]"):
         es.compare(_campaign("d43", "eq8"), {"A": RADII["A"]})
     with pytest.raises(ValueError, match="3 runs with a steady flow and a bulk probe"):

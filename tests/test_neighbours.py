@@ -352,9 +352,9 @@ def test_wall_lists_find_every_wall_contact():
 def test_wall_springs_are_carried_over_a_rebuild():
     """Frictional grains sliding on the floor of a cylinder (a layer with random horizontal
     velocities, gravity tilted towards an arc of them against the wall): a rebuild with
-    another skin reorders them by cell and lists every wall slot afresh, and each grain keeps
-    the spring of each wall slot it touches, exactly; the next step's forces are those of a
-    copy stepped without it (to the round-off of the reordered pair sums)."""
+    another skin reorders them by cell and lists every wall slot afresh; every wall contact
+    is kept, and so is its tangential spring: the next step's forces are those of a copy
+    stepped without the rebuild (to the round-off of the reordered pair sums)."""
     rng = np.random.default_rng(6200)
     r, radius = 1e-3, 12e-3
     x, y = np.meshgrid(np.arange(-11e-3, 11.1e-3, 2.2e-3), np.arange(-11e-3, 11.1e-3, 2.2e-3))
@@ -367,18 +367,17 @@ def test_wall_springs_are_carried_over_a_rebuild():
     sim = silodem.System(positions=pos, radii=r, densities=RHO, velocities=vel, gravity=(5.0, 0.0, -9.81),
                          walls=[silodem.Cylinder(radius), silodem.Plane((0, 0, 0), (0, 0, 1))])
     sim.step(2000)
-
-    def springs():
-        particle = np.repeat(sim._ids, np.diff(sim._wstart))
-        wall = sim._wowner[sim._wslot]
-        return {(int(p), int(w), int(s)): tuple(sim._wsp[:, q]) for q, (p, w, s) in
-                enumerate(zip(particle, wall, sim._wslot)) if sim._wsp[:, q].any()}
-
-    before, ids, twin = springs(), sim._ids.copy(), copy.deepcopy(sim)
-    assert len(before) > 30 and {w for _, w, _ in before} == {0, 1}
+    touching = sim.wall_contacts()
+    assert touching["particle"].size > 30 and set(touching["wall"]) == {0, 1}
+    order, twin = sim.internal_arrays()["particle"].copy(), copy.deepcopy(sim)
     sim.set_skin(3.0 * sim.skin)                       # wider cells: another order
-    assert (sim._ids != ids).any(), "the rebuild should reorder the grains"
-    assert springs() == before
+    assert (sim.internal_arrays()["particle"] != order).any(), "the rebuild should reorder the grains"
+    # a spring lost in the rebuild would drop the tangential force of a grain sliding on a
+    # wall (up to mu F_n, about 2e-5 N here); after one step the wall contacts and the forces
+    # are the twin's to round-off
     sim.step(1)
     twin.step(1)
+    for key in ("particle", "wall"):
+        np.testing.assert_array_equal(sim.wall_contacts()[key], twin.wall_contacts()[key], err_msg=key)
+    np.testing.assert_allclose(sim.wall_contacts()["overlap"], twin.wall_contacts()["overlap"], rtol=1e-9)
     np.testing.assert_allclose(sim.forces, twin.forces, rtol=0, atol=1e-12)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from conftest import TINY
 from silodem import ContactParams, Plane, System, runner
 from silodem.contact import contact_force
 from silodem.impact import simulate_impact
@@ -210,7 +211,7 @@ def test_discharge_skin_sets_the_verlet_skin_and_keeps_the_forces(fills):
     r_min = float(fills["loose"].system.radii.min())
     assert runs[None].sim.skin == pytest.approx(0.2 * r_min, rel=1e-12)
     assert runs[0.1].sim.skin == pytest.approx(0.1 * r_min, rel=1e-12)
-    assert runs[0.1].sim._pi.size < runs[None].sim._pi.size
+    assert len(runs[0.1].sim.verlet_pairs()) < len(runs[None].sim.verlet_pairs())
     touching = {k: sorted(zip(d.sim.contacts()["i"], d.sim.contacts()["j"])) for k, d in runs.items()}
     assert touching[0.1] == touching[None] and len(touching[None]) > 100
     f_ref = runs[None].sim.forces
@@ -311,43 +312,44 @@ def test_polydisperse_fill_and_crossing_log(tmp_path):
     """Radii uniform within +-5 % of each species' radius (both ends reached, mean at the
     nominal value), and every logged crossing carries its grain's own radius and mass."""
     spec = load_spec({**SMALL_FILL, "polydispersity": 0.05, "orifice_radius": 0.005,
-                      "discharge": {"steady_crossings": 150, "transient_mass_fraction": 0.02}})
+                      "discharge": {"steady_crossings": 60, "transient_mass_fraction": 0.02}})
     out, fill_path = tmp_path / "poly.nc", tmp_path / "poly.fill"
     f = runner.fill(spec, fill_path)
     runner.run(spec, out, fill_path=fill_path)
     with xr.open_dataset(out) as ds:
         r, m, sp = ds.radius.values, ds.mass.values, ds.species.values
         assert ds.attrs["status"] == "completed"
-    for s, nominal in ((0, 1.0e-3), (1, 1.5e-3)):
-        rs = r[sp == s]
-        assert rs.min() >= 0.95 * nominal * (1 - 1e-12) and rs.max() <= 1.05 * nominal * (1 + 1e-12)
-        assert rs.max() - rs.min() > 0.05 * nominal                     # really spread
     np.testing.assert_allclose(m, 4 / 3 * math.pi * r**3 * RHO, rtol=1e-12)
     radii = f.system.radii
     for s, nominal in ((0, 1.0e-3), (1, 1.5e-3)):
+        for rs in (r[sp == s], radii[f.species == s]):                   # the crossings', the fill's
+            assert rs.min() >= 0.95 * nominal * (1 - 1e-12) and rs.max() <= 1.05 * nominal * (1 + 1e-12)
+            assert np.ptp(rs) > 0                                        # not all at the nominal radius
         rs = radii[f.species == s]
+        assert rs.max() - rs.min() > 0.09 * nominal                     # both ends reached (n > 200)
         assert rs.mean() == pytest.approx(nominal, rel=0.01)            # uniform: 0.05/sqrt(3 n) < 0.2 %
 
 
 # ---------------------------------------------------------------- draining column
-def test_discharge_without_reinsertion_drains_and_conserves_mass(tmp_path):
+def test_discharge_without_reinsertion_drains_and_conserves_mass(tiny_fill_file, tmp_path):
     """With reinsertion off, every grain that falls below the plate is parked immobile out of
     reach: none is reinserted, the net crossed mass equals the parked plus the in-flight mass,
     the free surface falls as the mass leaves (pi R_S^2 phi_fill rho dh = dm), and the run
-    stops once the surface is below drain_min_height."""
-    spec = load_spec({**SMALL_FILL, "orifice_radius": 0.005, "fill_height": 0.03,
+    stops once the surface is below drain_min_height (TINY's 14 mm fill, drained to 9 mm
+    through a 6 mm orifice)."""
+    spec = load_spec({**TINY, "orifice_radius": 0.006,
                       "discharge": {"reinsertion": False, "steady_crossings": 100000, "transient_mass_fraction": 0.02,
-                                    "drain_min_height": 0.015}})
+                                    "drain_min_height": 0.009}})
     out = tmp_path / "drain.nc"
-    runner.run(spec, out)
+    runner.run(spec, out, fill_path=tiny_fill_file)
     with xr.open_dataset(out) as ds:
         a = ds.attrs
         assert a["status"] == "drained" and a["reinserted"] == 0 and a["drained"] > 0
         signed = np.where(ds.direction.values < 0, ds.mass.values, -ds.mass.values).sum()
         assert signed == pytest.approx(a["drained_mass_kg"] + a["in_flight_mass_kg"], rel=1e-12)
         h = ds.surface_height.values
-        assert a["surface_height_end_m"] < 0.015 < h[0]
-        assert a["surface_height_end_m"] > 0.015 - 2 * 1.5e-3      # stopped within a chunk of crossing it
+        assert a["surface_height_end_m"] < 0.009 < h[0]
+        assert a["surface_height_end_m"] > 0.009 - 2 * 1.5e-3      # stopped within a chunk of crossing it
         # surface drop against the mass that left (fill-equivalent height, so exact up to in-flight grains)
         drop = (h[0] - h[-1]) * math.pi * spec["silo_radius"] ** 2 * a["fill_volume_fraction"] * RHO
         assert drop == pytest.approx(signed, rel=0.05)

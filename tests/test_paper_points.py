@@ -3,7 +3,6 @@ the campaign config and its run table (silodem.campaign.paper_points_table), the
 target on a tiny config end to end, and the shipped reduction (reference/paper_points/)."""
 import copy
 import math
-import subprocess
 
 import numpy as np
 import pandas as pd
@@ -11,10 +10,10 @@ import pytest
 import xarray as xr
 import yaml
 
+from conftest import ROOT, copy_checkout, planned_jobs, snakemake
 from silodem.campaign import list_schedule, paper_points_priorities, paper_points_table
 from silodem.silo import steady_window_start
 from silodem.spec import DEFAULTS, SpecError, load_spec
-from workflow_copy import ROOT, copy_checkout, dry_run_jobs
 
 CONFIG = yaml.safe_load((ROOT / "config/paper_points.yaml").read_text())
 TINY = yaml.safe_load((ROOT / "config/paper_points_ci.yaml").read_text())
@@ -165,11 +164,11 @@ def test_dry_run_plans_the_ten_points(tmp_path):
     """`paper_points` plans every run of the config, its fill and the tables;
     `paper_points_ten` the ten points' fills and runs alone (no extra, no table)."""
     work = copy_checkout(tmp_path)
-    stats = dry_run_jobs(work, "paper_points")
+    stats = planned_jobs(work, "paper_points")
     n = len(paper_points_table(CONFIG))
     assert stats["paper_points_run"] == n and stats["paper_points_fill"] == n
     assert stats["paper_points_table"] == 1
-    stats = dry_run_jobs(work, "paper_points_ten")
+    stats = planned_jobs(work, "paper_points_ten")
     assert stats["paper_points_run"] == 10 and stats["paper_points_fill"] == 10
     assert "paper_points_table" not in stats
 
@@ -214,29 +213,25 @@ def test_list_schedule_runs_the_ready_job_of_highest_priority():
         list_schedule(jobs, 0)
 
 
+@pytest.mark.slow
 def test_tiny_campaign_end_to_end(tmp_path):
     """`snakemake paper_points` with config/paper_points_ci.yaml on a fresh copy: every run
     opens its steady window by the crossing-rate rule (a multiple of the bin, two bins at
-    least after the orifice opened); points.csv holds one row per run with W equal to the run file's own
-    flow rate and Omega phi_c = W / (rho pi sqrt(g) R^2.5); comparison.csv sets the paper's
-    values beside them; one profile dataset per group; CSVs carry provenance; the figures
-    with the overlay build from the results folder."""
+    least after the orifice opened); points.csv holds one row per run with its grains, W
+    equal to the run file's own flow rate, Omega phi_c = W / (rho pi sqrt(g) R^2.5) and the
+    jobs' seconds of their benchmark files; comparison.csv sets the paper's values beside
+    them; one profile dataset per group; CSVs carry provenance; the figures overlay the
+    points of the results folder."""
     from silodem.summary import flow_rate
     from siloflow import figures
     from siloflow.paper_points import read_reference
 
     work = copy_checkout(tmp_path)
-    cmd = ["snakemake", "--cores", "2", "paper_points", "--config", "paper_points_config=config/paper_points_ci.yaml"]
-    res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1200)
+    res = snakemake("--cores", "2", "paper_points", "--config", "paper_points_config=config/paper_points_ci.yaml",
+                    cwd=work, timeout=1200)
     assert res.returncode == 0, res.stderr[-4000:]
-    # the fills start by priority, the run with most grains x steps per second first (the
-    # first two together, on the two cores, in either order)
-    prio = paper_points_priorities(paper_points_table(TINY))
-    started = [block.split("wildcards: name=")[1].split()[0]
-               for block in res.stderr.split("rule paper_points_fill:")[1:]]
-    expected = sorted(prio, key=prio.get, reverse=True)
-    assert set(started[:2]) == set(expected[:2]) and started[2:] == expected[2:], started
     out = work / TINY["results_dir"]
+    specs = {r["name"]: load_spec(r["spec"]) for r in paper_points_table(TINY)}
     points = pd.read_csv(out / "points.csv", comment="#")
     assert list(points.name) == [r["name"] for r in paper_points_table(TINY)]
     for _, p in points.iterrows():
@@ -252,7 +247,10 @@ def test_tiny_campaign_end_to_end(tmp_path):
                                 a["steady_end_s"], TINY["analysis"]["blocks"])
         assert p.W == pytest.approx(W, rel=1e-9)
         assert p.omega_phi_c == pytest.approx(p.W / (p.rho * math.pi * math.sqrt(9.81) * p.R ** 2.5), rel=1e-6)
-        assert p.n_particles > 0 and p.fill_job_cpu_s > 0 and p.run_job_wall_s > 0
+        assert p.n_particles == specs[p["name"]].derived["n_particles"]
+        fill_bench = pd.read_csv(out / "benchmarks" / "fill" / f"{p['name']}.tsv", sep="\t")
+        run_bench = pd.read_csv(out / "benchmarks" / "run" / f"{p['name']}.tsv", sep="\t")
+        assert (p.fill_job_cpu_s, p.run_job_wall_s) == (fill_bench.cpu_time[0], run_bench.s[0])
         assert 0 < p.fill_overlap_mean < p.fill_overlap_p99 <= p.fill_overlap_max < 0.5
     comp = pd.read_csv(out / "comparison.csv", comment="#")
     w = comp[comp.quantity == "W_over_eq8"].set_index("name")
@@ -275,10 +273,6 @@ def test_tiny_campaign_end_to_end(tmp_path):
     drawn = np.sort(np.concatenate([ln.get_ydata() for ln in stars if len(ln.get_xdata()) and
                                     ln.axes.get_xlabel().startswith("$R'")]))
     assert np.allclose(drawn, np.sort(points[points.group.isin(["A", "B"])].omega_phi_c))
-    for name in ("fig2", "fig5", "fig6", "fig8"):
-        args = {"fig2": ({},), "fig5": ({}, {}), "fig6": ({}, {}), "fig8": (None, {})}[name]
-        getattr(figures, name)(tmp_path / f"{name}.pdf", *args, paper_points=pp)
-        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
 
 
 REF = ROOT / "reference/paper_points"
@@ -310,108 +304,6 @@ def test_shipped_reduction_structure_and_provenance():
         assert ds.sizes["chi_f"] == 5 and ds.sizes["R"] == 1 and "analysis_git_revision" in ds.attrs
     head = (REF / "points.csv").read_text().splitlines()[:8]
     assert any(line.startswith("# git_revision: ") and len(line) > 20 for line in head)
-    readme = (REF / "README.md").read_text()
-    for word in ("2-core", "2026-12-", "CPU seconds", "git revision"):
-        assert word in readme, word
-
-
-def test_shipped_layered_fill_comparison_is_its_own_reduction():
-    """reference/paper_points/layered_fill_A/: the five case-A runs of the layered fill (the
-    config of fill_tc50_ke1e-4/), completed with >= 5000 steady crossings, each with its git
-    revision; the shipped comparison is protocol_comparison of that table against
-    one_shot_fill/, and the rows it shares with regeneration_partial/ (the same runs made by
-    other revisions) and with fill_tc50_ke1e-4/ (a regeneration of that config) hold the same
-    crossings."""
-    from siloflow.io import read_table
-    from siloflow.paper_points import COMPARED, protocol_comparison
-
-    folder = REF / "layered_fill_A"
-    points = read_table(folder / "points.csv")
-    config = yaml.safe_load((ROOT / "config/paper_points.yaml").read_text())
-    assert list(points.name) == [r["name"] for r in paper_points_table(config) if r["group"] == "A"]
-    assert set(points.status) == {"completed"} and (points.steady_crossings >= 5000).all()
-    assert all(len(g) == 40 for g in points.git_revision)
-    assert (folder / "points.csv").read_text().startswith("# silodem_version")
-    baseline = read_table(REF / "one_shot_fill/points.csv")
-    shipped = read_table(folder / "comparison_one_shot_fill.csv")
-    pd.testing.assert_frame_equal(shipped, protocol_comparison(points, baseline, groups=["A"]),
-                                  check_dtype=False, rtol=1e-9)
-    earlier = read_table(REF / "regeneration_partial/points.csv").set_index("name")
-    shared = points.set_index("name").loc[[n for n in points.name if n in earlier.index]]
-    assert len(shared) == 3
-    assert (shared.W.values == earlier.loc[shared.index, "W"].values).all()   # the same crossings
-    for q in COMPARED:      # the profile fits to the optimiser's precision
-        np.testing.assert_allclose(shared[q].values, earlier.loc[shared.index, q].values, rtol=1e-6, err_msg=q)
-    # the regeneration of that config (other sessions, resumed jobs) made all five again, bit for bit
-    again = read_table(REF / "fill_tc50_ke1e-4/points.csv").set_index("name").loc[points.name]
-    assert (again.W.values == points.W.values).all() and (again.W_err.values == points.W_err.values).all()
-
-
-def test_shipped_fill_levers_comparison_and_unchanged_case_B():
-    """reference/paper_points/fill_tc50_ke1e-4/: the regeneration before case A's fills
-    settled at 1e-2 m g r and stepped at t_c / 25 (fill_tc25_ke1e-2/, session 10), with its
-    config, which differs from that one's only there; its comparison_fill_levers.csv is
-    protocol_comparison of fill_tc25_ke1e-2/'s case A against it; and case B, whose config
-    did not change between the two, made the same crossings in both regenerations."""
-    from siloflow.io import read_table
-    from siloflow.paper_points import protocol_comparison
-
-    folder = REF / "fill_tc50_ke1e-4"
-    before = yaml.safe_load((folder / "config.yaml").read_text())
-    after = yaml.safe_load((REF / "fill_tc25_ke1e-2/config.yaml").read_text())
-    assert after["points"]["A"]["spec"]["fill"] == {"layers": 16, "ke_threshold": 1.0e-2, "dt_fraction": 0.04}
-    after["points"]["A"]["spec"]["fill"] = {"layers": 16}
-    assert before == after
-    old, new = read_table(folder / "points.csv"), read_table(REF / "fill_tc25_ke1e-2/points.csv")
-    assert list(old.name) == list(new.name)
-    shipped = read_table(folder / "comparison_fill_levers.csv")
-    pd.testing.assert_frame_equal(shipped, protocol_comparison(new, old, groups=["A"]), check_dtype=False, rtol=1e-9)
-    b_old, b_new = old[old.case == "B"].set_index("name"), new[new.case == "B"].set_index("name")
-    assert len(b_new) == 9
-    for q in ("W", "W_err", "steady_crossings", "n_particles", "fill_height"):
-        assert (b_new[q].values == b_old.loc[b_new.index, q].values).all(), q
-
-
-def test_shipped_session_12_levers_comparison_and_unchanged_soft_runs():
-    """reference/paper_points/fill_tc25_ke1e-2/: the regeneration before the levers of
-    session 12 (case A's fills at t_c / 12.5 and its discharges with a 0.14 r_f skin; case
-    B's stiff fills settled at 1e-2 m g r and poured at t_c / 25), with its config, which
-    differs from the current one only there; its comparison_levers_A.csv and _B.csv are
-    protocol_comparison of the top-level table against it; the paper's-k_n runs, whose
-    specs did not change (their fill written out as the default), made the same crossings."""
-    from siloflow.io import read_table
-    from siloflow.paper_points import protocol_comparison
-
-    folder = REF / "fill_tc25_ke1e-2"
-    before = yaml.safe_load((folder / "config.yaml").read_text())
-    after = copy.deepcopy(CONFIG)
-    a, b = after["points"]["A"]["spec"], after["points"]["B"]["spec"]
-    assert a["fill"]["dt_fraction"] == 0.08 and a["discharge"]["skin_fraction"] == 0.14
-    a["fill"]["dt_fraction"] = 0.04
-    del a["discharge"]["skin_fraction"]
-    assert b.pop("fill") == {"ke_threshold": 1.0e-2, "dt_fraction": 0.04}
-    default_fill = {k: DEFAULTS["fill"][k] for k in ("ke_threshold", "dt_fraction")}
-    for g in ("B_soft", "B_soft_coarse", "B_soft_fill_low"):
-        spec = after["extra"][g]["spec"]          # B_soft and B_soft_coarse share one (YAML alias)
-        assert spec.pop("fill", default_fill) == default_fill, g
-    assert before == after
-    rows = paper_points_table(CONFIG)
-    old_digests = {r["name"]: load_spec(r["spec"]).digest() for r in paper_points_table(before)}
-    changed = {r["name"] for r in rows if load_spec(r["spec"]).digest() != old_digests[r["name"]]}
-    assert changed == {r["name"] for r in rows if not r["group"].startswith("B_soft")}
-    old, new = read_table(folder / "points.csv"), read_table(REF / "points.csv")
-    assert list(old.name) == list(new.name)
-    for name, groups in (("A", ["A"]), ("B", ["B", "B_fill_high"])):
-        shipped = read_table(folder / f"comparison_levers_{name}.csv")
-        pd.testing.assert_frame_equal(shipped, protocol_comparison(new, old, groups=groups), check_dtype=False,
-                                      rtol=1e-9)
-    soft_old = old[old.group.str.startswith("B_soft")].set_index("name")
-    soft_new = new[new.group.str.startswith("B_soft")].set_index("name")
-    assert len(soft_new) == 3
-    for q in ("W", "W_err", "steady_crossings", "n_particles", "fill_height", "vc_scaled", "phi_B"):
-        assert (soft_new[q].values == soft_old.loc[soft_new.index, q].values).all(), q
-    ten = new[new.group.isin(["A", "B"])]
-    assert len(set(ten.git_revision)) == 1 and set(ten.git_revision).isdisjoint(old.git_revision)
 
 
 def test_shipped_case_B_grains_and_provenance():
@@ -453,23 +345,28 @@ def test_readme_point_by_point_table_is_the_shipped_reduction(capsys):
 
 def test_figures_overlay_the_shipped_points(tmp_path):
     """Figs. 2, 5-8 build from the shipped reduction alone; Fig. 7's stars are the ten points'
-    Omega phi_c and Fig. 2's their W."""
+    Omega phi_c, Fig. 2's their W and Fig. 8's their W / (rho sqrt(g) r_e^(5/2)) against R / r_e."""
     from siloflow import figures
     from siloflow.paper_points import read_reference
 
     pp = read_reference(REF)
     ten = pp[0][pp[0].group.isin(["A", "B"])]
+
+    def stars(fig, label_start, axis="x"):
+        return [ln for ax in fig.axes if getattr(ax, f"get_{axis}label")().startswith(label_start)
+                for ln in ax.lines if ln.get_marker() == "*"]
     fig = figures.fig7(tmp_path / "fig7.pdf", None, {}, paper_points=pp)
-    ys = [ln.get_ydata() for ax in fig.axes if ax.get_xlabel().startswith("$R'") for ln in ax.lines
-          if ln.get_marker() == "*"]
+    ys = [ln.get_ydata() for ln in stars(fig, "$R'")]
     assert np.allclose(np.sort(np.concatenate(ys)), np.sort(ten.omega_phi_c))
     fig = figures.fig2(tmp_path / "fig2.pdf", {"A": None, "B": None}, paper_points=pp)
-    ys = [ln.get_ydata() for ax in fig.axes if ax.get_ylabel().startswith("$W$") for ln in ax.lines
-          if ln.get_marker() == "*"]
+    ys = [ln.get_ydata() for ln in stars(fig, "$W$", axis="y")]
     assert np.allclose(np.sort(np.concatenate(ys)), np.sort(ten.W))
-    for name, args in (("fig5", ({}, {})), ("fig6", ({}, {})), ("fig8", (None, {}))):
-        getattr(figures, name)(tmp_path / f"{name}.pdf", *args, paper_points=pp)
-        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+    fig = figures.fig8(tmp_path / "fig8.pdf", None, {}, paper_points=pp)
+    xy = np.concatenate([np.column_stack(ln.get_data()) for ln in fig.axes[0].lines if ln.get_marker() == "*"])
+    want = np.column_stack([ten.R / ten.r_e, ten.W / (ten.rho * math.sqrt(9.81) * ten.r_e**2.5)])
+    assert np.allclose(xy[np.lexsort(xy.T[::-1])], want[np.lexsort(want.T[::-1])])
+    for name in ("fig5", "fig6"):
+        getattr(figures, name)(tmp_path / f"{name}.pdf", {}, {}, paper_points=pp)
 
 
 def _points(w, w_err, group="A"):

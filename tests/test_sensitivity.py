@@ -3,22 +3,21 @@ target on a tiny config end to end, and the per-level analysis (siloflow.sensiti
 import copy
 import json
 import math
-import subprocess
 
 import numpy as np
 import pytest
 import xarray as xr
 import yaml
 
+from conftest import ROOT, copy_checkout, planned_jobs, plotted_points, snakemake
 from silodem.campaign import sensitivity_table
 from silodem.spec import load_spec
 from silodem.summary import flow_rate
-from workflow_copy import ROOT, copy_checkout, dry_run_jobs
 
 TINY = yaml.safe_load((ROOT / "config/sensitivity_ci.yaml").read_text())
 
 
-def test_shipped_study_is_the_issue_s_one_factor_scan():
+def test_shipped_study_is_a_one_factor_scan_around_the_base_point():
     """config/sensitivity.yaml: case A, chi_f = 0.5, R' = 10, two seeds; every level a valid
     spec differing from the base in its own factor only; fill heights 0.65-3 silo diameters,
     R_S / R from 2.16 to 5, and every other factor of the study present."""
@@ -61,45 +60,58 @@ def test_sensitivity_table_shares_fills_and_names_bad_levels():
 
 
 def test_dry_run_plans_the_shipped_study(tmp_path):
-    stats = dry_run_jobs(copy_checkout(tmp_path), "sensitivity")
+    stats = planned_jobs(copy_checkout(tmp_path), "sensitivity")
     n_runs = len(sensitivity_table(yaml.safe_load((ROOT / "config/sensitivity.yaml").read_text())))
     assert stats["sensitivity_run"] == n_runs and stats["sensitivity_fill"] == n_runs - 2
 
 
+def weighted_level_means(w, err):
+    """Inverse-variance means over the seeds (axis 1) of W [kg/s] with block errors ``err``."""
+    weight = 1.0 / err**2
+    return (w * weight).sum(axis=1) / weight.sum(axis=1)
+
+
+@pytest.mark.slow
 def test_tiny_study_end_to_end(tmp_path):
     """`snakemake sensitivity` with config/sensitivity_ci.yaml on a fresh copy: the dataset,
-    tables and figure are made; per-run W equals the run file's own flow rate; the base's
-    relative change is 0 and every level's is its seed mean over the base's minus 1; the CSV
-    carries provenance; rebuilding the table does not rerun a simulation."""
+    tables and figure are made; per-run W equals the run file's own flow rate; each level's
+    relative change is the inverse-variance seed mean of W from its run files over the base's,
+    minus 1, and the figure draws it; the drained level drained, every other reinserted; the
+    CSV carries provenance; rebuilding the table does not rerun a simulation."""
+    from siloflow import figures
     work = copy_checkout(tmp_path)
-    cmd = ["snakemake", "--cores", "2", "sensitivity", "--config", "sensitivity_config=config/sensitivity_ci.yaml"]
-    res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1500)
+    cmd = ("--cores", "2", "sensitivity", "--config", "sensitivity_config=config/sensitivity_ci.yaml")
+    res = snakemake(*cmd, cwd=work, timeout=1500)
     assert res.returncode == 0, res.stderr[-5000:]
     out = work / TINY["results_dir"]
     with xr.open_dataset(out / "sensitivity.nc") as ds:
         ds = ds.load()
+    names = ("base", "reinsertion-off", "friction-0.3")
     assert list(ds.level.values) == ["base", "reinsertion: off", "friction: 0.3"]
-    assert ds.W_rel.values[0] == 0.0 and ds.W_rel_err.values[0] == 0.0
-    np.testing.assert_allclose(ds.W_rel.values, ds.W.values / ds.W.values[0] - 1, rtol=1e-12)
-    for i, name in enumerate(("base", "reinsertion-off", "friction-0.3")):
+    w, err = np.zeros((3, ds.sizes["seed"])), np.zeros((3, ds.sizes["seed"]))
+    for i, name in enumerate(names):
         for j, seed in enumerate(ds.seed.values):
             with xr.open_dataset(out / "runs" / f"{name}_s{seed}.nc") as run:
                 a = run.attrs
                 sel = (run.direction.values < 0) & (run.crossing_time.values >= a["steady_start_s"])
-                w, _, _ = flow_rate(run.crossing_time.values[sel], run.mass.values[sel],
-                                    a["steady_start_s"], a["steady_end_s"], TINY["analysis"]["blocks"])
-            assert ds.W_run.values[i, j] == pytest.approx(w, rel=1e-12)
+                w[i, j], err[i, j], _ = flow_rate(run.crossing_time.values[sel], run.mass.values[sel],
+                                                  a["steady_start_s"], a["steady_end_s"], TINY["analysis"]["blocks"])
+            assert ds.W_run.values[i, j] == pytest.approx(w[i, j], rel=1e-12)
             draining = name == "reinsertion-off"
             assert (a["reinserted"] == 0) == draining and (a["drained"] > 0) == draining
+    mean = weighted_level_means(w, err)
+    np.testing.assert_allclose(ds.W_rel.values, mean / mean[0] - 1, rtol=1e-9, atol=1e-15)
     assert set(ds.status.values.ravel()) <= {"completed", "drained"}
-    omega = ds.W_run / (ds.W_run * 0 + 2400.0 * math.pi * math.sqrt(9.81) * 0.005**2.5)
-    np.testing.assert_allclose(ds.omega_phi_c_run.values, omega.values, rtol=1e-12)
+    omega = w / (2400.0 * math.pi * math.sqrt(9.81) * 0.005**2.5)
+    np.testing.assert_allclose(ds.omega_phi_c_run.values, omega, rtol=1e-12)
+    fig = figures.sensitivity(tmp_path / "s.pdf", ds)
+    (ax,) = [a for a in fig.axes if a.get_title().startswith("W")]
+    assert np.allclose(np.sort(plotted_points(ax)[:, 0]), np.sort(100 * (mean[1:] / mean[0] - 1)))
     csv = (out / "sensitivity.csv").read_text()
     assert csv.startswith("# silodem_version") and "git_revision" in csv
-    assert (out / "sensitivity.png").stat().st_size > 20_000 and (out / "sensitivity.pdf").stat().st_size > 5_000
     runs = sorted((out / "runs").glob("*.nc"))
     stamps = [p.stat().st_mtime_ns for p in runs]
-    res = subprocess.run(cmd + ["-R", "sensitivity_table"], cwd=work, capture_output=True, text=True, timeout=600)
+    res = snakemake(*cmd, "-R", "sensitivity_table", cwd=work, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     assert [p.stat().st_mtime_ns for p in runs] == stamps
 
@@ -121,5 +133,7 @@ def test_shipped_reference_results_match_the_study_and_draw(tmp_path):
     w = ds.W_run.values
     assert np.all((ds.W.values >= w.min(axis=1) - 1e-12) & (ds.W.values <= w.max(axis=1) + 1e-12))
     assert (ref / "sensitivity.csv").read_text().startswith("# silodem_version")
-    figures.sensitivity(tmp_path / "s.pdf", ds)
-    assert (tmp_path / "s.png").stat().st_size > 50_000
+    fig = figures.sensitivity(tmp_path / "s.pdf", ds)
+    (ax,) = [a for a in fig.axes if a.get_title().startswith("W")]
+    finite = np.isfinite(ds.W_rel.values[1:])
+    assert np.allclose(np.sort(plotted_points(ax)[:, 0]), np.sort(100 * ds.W_rel.values[1:][finite]))

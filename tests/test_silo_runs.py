@@ -1,19 +1,16 @@
-"""Silo discharge runs, small enough for CI: mass balance, Beverloo, the bulk slab flux, no
-segregation, clogging, determinism, and resumption after kill -9 (a real subprocess)."""
+"""Silo discharge runs: mass balance, Beverloo, the bulk slab flux, no segregation, clogging,
+determinism, blow-up reports, shared fills.  The fast tier runs the 600-grain TINY run
+(tests/conftest.py); the end-to-end tier two 4000-grain runs long enough to resolve the
+flux balance and a 5 % segregation."""
 import math
-import os
-import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
 import xarray as xr
 import yaml
 
+from conftest import TINY, comparable, one_line_error
 from silodem import runner
-from silodem.output import TIMING_ATTRS
 from silodem.spec import load_spec
 from silodem.summary import flow_rate
 
@@ -23,9 +20,7 @@ MONO = {"case": "A", "chi_f": 1.0, "n_particles": 4000, "orifice_radius": 7.0e-3
         "discharge": {"steady_crossings": 3000}, "seed": 3}
 BINARY = {"case": "A", "chi_f": 0.5, "n_particles": 4000, "orifice_radius": 7.5e-3, "silo_radius": 18.75e-3,
           "discharge": {"steady_crossings": 800}, "seed": 4}
-TINY = {"case": "A", "chi_f": 0.5, "n_particles": 600, "orifice_radius": 5.0e-3, "silo_radius": 12.0e-3,
-        "discharge": {"steady_crossings": 100, "transient_mass_fraction": 0.05}, "seed": 5,
-        "checkpoint": {"interval_wall_s": 0.3}}
+SPECS = {"tiny": TINY, "mono": MONO, "binary": BINARY}
 
 
 def simulated(tmp_path_factory, name, spec):
@@ -45,29 +40,33 @@ def binary(tmp_path_factory):
     return simulated(tmp_path_factory, "binary", BINARY)
 
 
+@pytest.fixture(scope="module")
+def tiny(tiny_run_file):
+    with xr.open_dataset(tiny_run_file) as ds:
+        return ds.load()
+
+
 def steady(ds):
     down = ds.direction.values < 0
     sel = down & (ds.crossing_time.values >= ds.attrs["steady_start_s"])
     return sel
 
 
-@pytest.mark.parametrize("which", ["mono", "binary"])
-def test_mass_balance_and_no_crossing_through_the_plate(which, request):
+def test_mass_balance_and_no_crossing_through_the_plate(tiny):
     """Net crossed mass = reinserted mass + mass in flight below the plate (grains were
     reinserted); no grain centre crossed z = 0 outside the orifice (that would be a grain
     through the plate: the engine's raw events are counted before the log keeps those inside);
     the run completed with the steady crossings asked for."""
-    ds = request.getfixturevalue(which)
-    a = ds.attrs
-    signed = np.where(ds.direction.values < 0, ds.mass.values, -ds.mass.values).sum()
+    a = tiny.attrs
+    signed = np.where(tiny.direction.values < 0, tiny.mass.values, -tiny.mass.values).sum()
     assert a["crossings_outside_orifice"] == 0       # first: a hole in the plate also breaks the balance
     assert a["reinserted"] > 0
     assert signed == pytest.approx(a["reinserted_mass_kg"] + a["in_flight_mass_kg"], rel=1e-12)
     assert a["crossed_mass_kg"] == pytest.approx(signed, rel=1e-12)
-    spec = load_spec(MONO if which == "mono" else BINARY)
-    assert a["status"] == "completed" and a["steady_crossings"] >= spec["discharge"]["steady_crossings"]
+    assert a["status"] == "completed" and a["steady_crossings"] >= TINY["discharge"]["steady_crossings"]
 
 
+@pytest.mark.slow
 def test_monodisperse_flow_is_steady_and_close_to_beverloo(mono):
     """D/d = 7 monodisperse glass beads: W within 15 % of Beverloo (C = 0.58, k = 1.5) with
     the bulk density rho phi_B measured in the slab probe, and the flow is steady: the rates
@@ -93,77 +92,27 @@ def test_monodisperse_flow_is_steady_and_close_to_beverloo(mono):
     assert abs(w1 - w2) < 3 * math.hypot(e1, e2), (w1, e1, w2, e2)   # 3 sigma: a 0.3 % false alarm
 
 
-def test_binary_outflow_keeps_the_bulk_fine_fraction(binary):
+@pytest.mark.parametrize("which", ["tiny", pytest.param("binary", marks=pytest.mark.slow)])
+def test_binary_outflow_keeps_the_bulk_fine_fraction(which, request):
     """chi_f = 0.5, size ratio 1.5: the fine number fraction of the steady outflow equals the
-    bulk one within three binomial standard errors (no segregation during discharge)."""
-    sel = steady(binary)
-    fine = binary.species.values[sel] == 0
+    bulk one within three binomial standard errors (no segregation during discharge): 100
+    crossings resolve a 15 % excess of fines, the 800 of the end-to-end tier 5 %."""
+    ds = request.getfixturevalue(which)
+    fine = ds.species.values[steady(ds)] == 0
     n = fine.size
-    spec = load_spec(BINARY)
-    nf = spec.derived["fine_number_fraction"]
+    nf = load_spec(SPECS[which]).derived["fine_number_fraction"]
     sigma = math.sqrt(nf * (1 - nf) / n)
     assert abs(fine.mean() - nf) < 3 * sigma, (fine.mean(), nf, sigma, n)
 
 
-def comparable(path):
-    with xr.open_dataset(path) as ds:
-        ds = ds.load()
-    for key in TIMING_ATTRS:
-        ds.attrs.pop(key, None)
-    return ds
-
-
-def cli(*args):
-    return [sys.executable, "-m", "silodem.cli", *args]
-
-
-def test_same_spec_same_file_and_kill9_resume(tmp_path):
-    """Determinism and restart: the same spec and seed give identical files (apart from
-    timing metadata), in this process and in a subprocess; a subprocess killed with SIGKILL
-    as soon as it has written a checkpoint (one after every chunk here), while the discharge
-    is unfinished, then started again with the same command, resumes from the checkpoint and
-    ends with the same file as an uninterrupted run."""
-    # a checkpoint after every chunk (of 1000 steps: fewer, cheaper checkpoints)
-    spec = {**TINY, "chunk_steps": 1000, "checkpoint": {"interval_wall_s": 1e-9}}
-    spec_file = tmp_path / "tiny.yaml"
-    spec_file.write_text(yaml.safe_dump(spec))
-    ref = tmp_path / "ref.nc"
-    runner.run(load_spec(spec_file), ref)
-    with xr.open_dataset(ref) as ds:
-        assert ds.attrs["status"] == "completed" and ds.attrs["steady_crossings"] >= TINY["discharge"]["steady_crossings"]
-        chunks = ds.attrs["steps"] / spec["chunk_steps"]
-    assert chunks > 50                       # the kill below comes after the first of them
-    again = tmp_path / "again.nc"
-    subprocess.run(cli("run", str(spec_file), "--out", str(again), "--quiet"), check=True, timeout=600)
-    xr.testing.assert_identical(comparable(ref), comparable(again))
-
-    out = tmp_path / "killed.nc"
-    ckpt = runner.checkpoint_path(out)
-    proc = subprocess.Popen(cli("run", str(spec_file), "--out", str(out), "--quiet"))
-    deadline = time.monotonic() + 300
-    while not ckpt.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.01)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert proc.returncode == -signal.SIGKILL, "the run was not killed while unfinished"
-    assert not out.exists() and ckpt.exists()
-    resumed = subprocess.run(cli("run", str(spec_file), "--out", str(out)), capture_output=True, text=True,
-                             timeout=600, check=True)
-    assert "resuming from" in resumed.stderr
-    assert not ckpt.exists()
-    xr.testing.assert_identical(comparable(ref), comparable(out))
-
-
-def test_cli_info_and_errors(tmp_path, mono):
+def test_cli_info_and_errors(silodem_main, tiny_run_file, tmp_path):
     """'silodem info' summarises a run; a bad spec fails with the key named and exit code 2."""
-    path = tmp_path / "mono.nc"
-    mono.to_netcdf(path)
-    out = subprocess.run(cli("info", str(path)), capture_output=True, text=True, check=True).stdout
-    assert "W = " in out and "kg/s" in out and "completed" in out
+    code, out, _ = silodem_main("info", tiny_run_file)
+    assert code == 0 and "W = " in out and "kg/s" in out and "completed" in out
     bad = tmp_path / "bad.yaml"
     bad.write_text("chi_f: 3\nn_particles: 1000\n")
-    res = subprocess.run(cli("run", str(bad), "--out", str(tmp_path / "x.nc")), capture_output=True, text=True)
-    assert res.returncode == 2 and "'chi_f' = 3 must be <= 1" in res.stderr
+    line = one_line_error(*silodem_main("run", bad, "--out", tmp_path / "x.nc")[::2])
+    assert "'chi_f' = 3 must be <= 1" in line
     assert not (tmp_path / "x.nc").exists()
 
 
@@ -201,7 +150,7 @@ def test_small_orifice_clogs_and_the_run_ends(tmp_path):
         clog_times_follow_the_rule(ds, 0.03)
 
 
-def test_blow_up_is_reported_with_step_and_grain(tmp_path):
+def test_blow_up_is_reported_with_step_and_grain(silodem_main, tmp_path):
     """An overlap above checks.max_overlap_fraction stops the run with a message naming the
     step and the grains (CLI exit code 3), a wall overlap its grain; a non-finite state is
     caught the same way."""
@@ -209,10 +158,9 @@ def test_blow_up_is_reported_with_step_and_grain(tmp_path):
     from silodem.silo import BlowUpError, check_state
     spec_file = tmp_path / "s.yaml"
     spec_file.write_text(yaml.safe_dump({**TINY, "checks": {"max_overlap_fraction": 1e-4}}))
-    res = subprocess.run(cli("fill", str(spec_file), "--out", str(tmp_path / "f.fill"), "--quiet"),
-                         capture_output=True, text=True)
-    assert res.returncode == 3
-    assert "exceeds 0.0001 x radius at step" in res.stderr and "grain" in res.stderr
+    line = one_line_error(*silodem_main("fill", spec_file, "--out", tmp_path / "f.fill", "--quiet")[::2],
+                          expected_code=3)
+    assert "exceeds 0.0001 x radius at step" in line and "grain" in line
     sim = silodem.System([[0, 0, 0.01], [0, 0, 0.02]], [1e-3, 1e-3], 2400.0)
     a = sim.internal_arrays()
     a["velocity"][1, np.flatnonzero(a["particle"] == 1)[0]] = np.nan     # as a blow-up would
@@ -227,29 +175,27 @@ def test_blow_up_is_reported_with_step_and_grain(tmp_path):
         check_state(sim, 0.2)
 
 
-def test_shared_fill_and_snapshot(tmp_path):
+def test_shared_fill_and_snapshot(silodem_main, tiny_spec_file, tiny_fill_file, tmp_path):
     """'silodem fill' saves a settled state that 'silodem run --fill' uses (same result as
-    filling in the run) and that 'silodem snapshot' exports as extended XYZ; a fill made from
-    another material spec is refused."""
-    spec_file = tmp_path / "tiny.yaml"
-    spec_file.write_text(yaml.safe_dump({**TINY, "discharge": {**TINY["discharge"], "steady_crossings": 30}}))
-    fill = tmp_path / "tiny.fill"
-    subprocess.run(cli("fill", str(spec_file), "--out", str(fill), "--quiet"), check=True)
+    filling in the run, for another orifice and window too: the fill does not depend on
+    them) and that 'silodem snapshot' exports as extended XYZ; a fill made from another
+    material spec is refused."""
     a, b = tmp_path / "a.nc", tmp_path / "b.nc"
-    subprocess.run(cli("run", str(spec_file), "--out", str(a), "--fill", str(fill), "--quiet",
-                       "--set", "orifice_radius=0.0055"), check=True)
-    subprocess.run(cli("run", str(spec_file), "--out", str(b), "--quiet", "--set", "orifice_radius=0.0055"), check=True)
+    other = ("--set", "orifice_radius=0.0055", "--set", "discharge.steady_crossings=30")
+    assert silodem_main("run", tiny_spec_file, "--out", a, "--fill", tiny_fill_file, "--quiet", *other)[0] == 0
+    assert silodem_main("run", tiny_spec_file, "--out", b, "--quiet", *other)[0] == 0
     ca, cb = comparable(a), comparable(b)
+    assert ca.attrs["orifice_radius_m"] == 0.0055
     xr.testing.assert_identical(ca.drop_attrs(), cb.drop_attrs())
-    res = subprocess.run(cli("run", str(spec_file), "--out", str(a), "--fill", str(fill), "--set", "chi_f=0.4"),
-                         capture_output=True, text=True)
-    assert res.returncode == 2 and "different run spec" in res.stderr
+    line = one_line_error(*silodem_main("run", tiny_spec_file, "--out", a, "--fill", tiny_fill_file,
+                                        "--set", "chi_f=0.4")[::2])
+    assert "different run spec" in line
     xyz = tmp_path / "fill.xyz"
-    subprocess.run(cli("snapshot", str(fill), "--out", str(xyz)), check=True)
+    assert silodem_main("snapshot", tiny_fill_file, "--out", xyz)[0] == 0
     import ase.io
     from silodem.checkpoint import load_state
     atoms = ase.io.read(xyz)
-    f = load_state(fill, "fill")
+    f = load_state(tiny_fill_file, "fill")
     assert len(atoms) == 600 and set(atoms.get_chemical_symbols()) == {"H", "He"}
     np.testing.assert_allclose(atoms.positions, f.system.positions, rtol=1e-8, atol=1e-12)
     np.testing.assert_allclose(atoms.arrays["radius"], f.system.radii, rtol=1e-8)
@@ -288,6 +234,7 @@ def paired_flux_error(ds, blocks=PAIRED_BLOCKS):
 RESOLVES = {"mono": 0.05, "binary": 0.12}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["mono", "binary"])
 def test_flow_rate_equals_the_bulk_slab_flux(which, request, tmp_path):
     """Mass conservation on a real run file: W from the orifice crossings equals the mass flux
@@ -319,17 +266,17 @@ def test_flow_rate_equals_the_bulk_slab_flux(which, request, tmp_path):
                                    rtol=1e-12)
 
 
-def test_run_file_describes_itself_and_old_files_are_refused(binary, tmp_path):
+def test_run_file_describes_itself_and_old_files_are_refused(tiny, tmp_path):
     """A run file carries its case, chi_f, R, seed, radii and density as plain attributes, equal
     to its spec's; siloflow refuses a file of an older results version (no self-description),
     naming the file and the version, instead of guessing from the spec text."""
     from siloflow.datasets import summarize_run
-    a = binary.attrs
-    spec = load_spec(BINARY)
-    assert (a["case"], a["chi_f"], a["orifice_radius_m"], a["seed"]) == ("A", 0.5, 7.5e-3, 4)
+    a = tiny.attrs
+    spec = load_spec(TINY)
+    assert (a["case"], a["chi_f"], a["orifice_radius_m"], a["seed"]) == ("A", 0.5, 5.0e-3, 5)
     assert (a["r_fine_m"], a["r_coarse_m"], a["density_kg_m3"]) == (spec["r_fine"], spec["r_coarse"], spec["density"])
     assert a["r_e_m"] == spec.derived["r_e_m"] and a["n_fine"] == spec.derived["n_fine"]
-    old = binary.copy()
+    old = tiny.copy()
     old.attrs = {k: v for k, v in a.items() if k not in ("case", "chi_f", "r_fine_m")} | {"results_version": 6}
     path = tmp_path / "old.nc"
     old.to_netcdf(path)

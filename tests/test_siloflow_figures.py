@@ -4,7 +4,6 @@ profile fits and empty selections do not crash."""
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -15,12 +14,12 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from conftest import panel, plotted_points, same_points  # noqa: E402
 from silodem.presets import CASES  # noqa: E402
 from siloflow import figures, models  # noqa: E402
 from siloflow.constants import fit_all  # noqa: E402
 from siloflow.models import G  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).parent))
 import figure_data  # noqa: E402
 
 
@@ -46,13 +45,11 @@ def _call(name, d, path):
 
 
 def _check(fig, path, n_axes):
+    """The figure has the paper's ``n_axes`` panels and was saved as a PDF and a PNG."""
     path = Path(path)
     assert isinstance(fig, Figure)
-    assert path.stat().st_size > 1000
     assert path.read_bytes()[:4] == b"%PDF"
-    png = path.with_suffix(".png")
-    assert png.stat().st_size > 1000
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert path.with_suffix(".png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert len(fig.axes) == n_axes
 
 
@@ -135,39 +132,6 @@ def test_empty_selections(data, tmp_path):
 
 
 # ------------------------------------------------------------------ the plotted data
-def series(ax):
-    """[(x, y)] of every error-bar series drawn in ax, as arrays sorted by x."""
-    from matplotlib.container import ErrorbarContainer
-    out = []
-    for c in ax.containers:
-        if isinstance(c, ErrorbarContainer):
-            x, y = (np.asarray(v, float) for v in c.lines[0].get_data())
-            out.append((x, y))
-    return out
-
-
-def points(ax):
-    """All error-bar points of ax as an (n, 2) array sorted by x then y."""
-    xy = np.concatenate([np.column_stack(s) for s in series(ax)])
-    return xy[np.lexsort((xy[:, 1], xy[:, 0]))]
-
-
-def same_points(ax, x, y, rtol=1e-12):
-    """The points plotted in ax are exactly {(x, y)} of the finite entries."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    ok = np.isfinite(x) & np.isfinite(y)
-    want = np.column_stack([x[ok], y[ok]])
-    want = want[np.lexsort((want[:, 1], want[:, 0]))]
-    got = points(ax)
-    assert got.shape == want.shape, (got.shape, want.shape)
-    np.testing.assert_allclose(got, want, rtol=rtol)
-
-
-def panel(fig, title_start):
-    (ax,) = [a for a in fig.axes if a.get_title().startswith(title_start)]
-    return ax
-
-
 def seed_mean(ds, name, **sel):
     """Mean over seeds of ds[name] weighted by 1 / error^2 over the runs with a finite value
     and error > 0 (the rule of every average), NaN where none."""
@@ -247,8 +211,8 @@ def test_fig5_scaled_velocity_profiles(data, drawn):
             xs.append(r[ok] / R)
             ys.append(v[ok] / math.sqrt(2 * G * R))
         same_points(panel(fig, f"(b) case {case}"), np.concatenate(xs), np.concatenate(ys))
-        np.testing.assert_allclose(points(panel(fig, f"(b) case {case}"))[:, 1],
-                                   np.sqrt(1 - points(panel(fig, f"(b) case {case}"))[:, 0] ** 2), rtol=3e-3)
+        np.testing.assert_allclose(plotted_points(panel(fig, f"(b) case {case}"))[:, 1],
+                                   np.sqrt(1 - plotted_points(panel(fig, f"(b) case {case}"))[:, 0] ** 2), rtol=3e-3)
 
 
 def test_fig6_fine_fraction_and_volume_fraction_profiles(data, drawn):

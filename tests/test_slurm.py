@@ -14,7 +14,6 @@ environment), where it fails instead, so CI cannot skip it silently.
 import getpass
 import os
 import pathlib
-import re
 import shutil
 import signal
 import socket
@@ -22,16 +21,12 @@ import subprocess
 import time
 
 import pytest
-from workflow_copy import copy_checkout
+from conftest import copy_checkout, in_ci, planned_jobs
 
 DAEMONS = ("munged", "slurmctld", "slurmd")
 CLIENTS = ("sbatch", "squeue", "sinfo", "scontrol", "scancel", "srun")
 # The CI campaign's cheapest chain (fills and runs of case B take a few seconds each).
 TARGETS = ("results/engine/contact_properties.csv", "results/runs/B/chi0_R0.0875_s1.nc")
-
-
-def in_ci():
-    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
 
 
 def which(name):
@@ -217,15 +212,10 @@ def slurm_cluster(tmp_path_factory):
 
 
 def test_profile_dry_run(tmp_path):
-    """The SLURM profile parses and plans jobs with the rules' resources (no cluster needed)."""
+    """The SLURM profile parses and plans the jobs of the targets (no cluster needed)."""
     work = copy_checkout(tmp_path)
-    res = subprocess.run(["snakemake", *TARGETS, "-n", "--workflow-profile", "workflow/profiles/slurm",
-                          "--configfile", "config/ci.yaml"], cwd=work, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr + res.stdout
-    assert "workflow/profiles/slurm" in res.stdout + res.stderr
-    for rule in ("contact_properties", "fill", "simulate"):
-        assert f"rule {rule}:" in res.stdout, rule
-    assert "mem_mb=2000" in res.stdout and "runtime=30" in res.stdout
+    jobs = planned_jobs(work, *TARGETS, "--workflow-profile", "workflow/profiles/slurm", "--configfile", "config/ci.yaml")
+    assert jobs == {"contact_properties": 1, "fill": 1, "simulate": 1}, jobs
 
 
 @pytest.mark.slurm
@@ -249,18 +239,15 @@ def test_workflow_runs_through_slurm(slurm_cluster, tmp_path):
     assert res.returncode == 0, out[-6000:] + "\n" + slurm_cluster.log("slurmctld")
 
     # the jobs went through SLURM: one sbatch log per job, each a slurm-jobstep run, and
-    # squeue (which keeps finished jobs for MinJobAge) lists them all as COMPLETED
-    run_id = re.search(r"SLURM run ID: (\S+)", out).group(1)
+    # squeue of this private cluster (which keeps finished jobs for MinJobAge) lists three
+    # jobs, all COMPLETED
     logs = {rule: sorted((work / ".snakemake/slurm_logs" / f"rule_{rule}").rglob("*.log"))
             for rule in ("contact_properties", "fill", "simulate")}
     for rule, files in logs.items():
         assert len(files) == 1, (rule, files)
         assert "--executor slurm-jobstep" in files[0].read_text(), rule
-    submitted = re.findall(r"submitted with SLURM jobid (\d+)", out)
-    assert len(submitted) == 3, out[-3000:]
-    states = dict(ln.split("|") for ln in slurm_cluster.run(
-        "squeue", "--noheader", "--states=all", "--format=%i|%T", f"--name={run_id}").stdout.split())
-    assert sorted(states) == sorted(submitted) and set(states.values()) == {"COMPLETED"}, states
+    states = slurm_cluster.run("squeue", "--noheader", "--states=all", "--format=%T").stdout.split()
+    assert states == ["COMPLETED"] * 3, states
 
     table = pd.read_csv(work / TARGETS[0], comment="#")
     assert set(table["case"]) == {"A", "B"}

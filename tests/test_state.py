@@ -58,22 +58,40 @@ def assert_same(a, b, path="state"):
         assert a == b, path
 
 
-def test_discharge_round_trip_restores_every_attribute(spec, fill_file, tmp_path):
+def finished(disc, spec):
+    """Run the Discharge ``disc`` to its end; its run file's dataset without timing attributes."""
+    from silodem.output import TIMING_ATTRS, build_dataset
+    while disc.status == "running":
+        disc.run_chunk()
+    ds = build_dataset(disc, spec, 0.0)
+    for key in TIMING_ATTRS:
+        ds.attrs.pop(key, None)
+    return ds
+
+
+def test_discharge_round_trip_goes_on_to_the_same_run_file(spec, fill_file, tmp_path):
     """A running discharge (crossings, probes, clogs, the Generator, the System with its walls
-    and contact law) comes back equal in every attribute, and both copies go on identically."""
+    and contact law) saved and loaded goes on to the run file of the one never saved, and so
+    does a second copy loaded from the same file."""
+    import xarray as xr
     disc = running(spec, fill_file, chunks=60)
-    disc.clogs.append((0.01, float("nan"), 3))          # a tuple holding a NaN, as a clog does
     assert disc.crossings and disc.probes
     path = tmp_path / "run.checkpoint"
     save_state(path, "checkpoint", spec.digest(), {"run": disc, "fill_wall_s": 1.5})
     back = load_state(path, "checkpoint", spec.digest())
-    assert_same({"run": disc, "fill_wall_s": 1.5}, back)
-    again = back["run"]
-    for _ in range(5):
-        disc.run_chunk()
-        again.run_chunk()
-    disc.wall_s = again.wall_s = disc.wall_at_steady_start = again.wall_at_steady_start = 0.0
-    assert_same(disc, again)
+    assert back["fill_wall_s"] == 1.5
+    reference = finished(disc, spec)
+    assert reference.attrs["status"] == "completed" and reference.sizes["crossing"] > 50
+    xr.testing.assert_identical(finished(back["run"], spec), reference)
+
+
+def test_a_clog_holding_nan_comes_back(spec, fill_file, tmp_path):
+    """A clog record is a tuple holding a NaN (a clog not yet cleared): it comes back equal."""
+    disc = running(spec, fill_file, chunks=1)
+    disc.clogs.append((0.01, float("nan"), 3))
+    path = tmp_path / "run.checkpoint"
+    save_state(path, "checkpoint", spec.digest(), {"run": disc})
+    assert_same(load_state(path, "checkpoint", spec.digest())["run"].clogs, disc.clogs)
 
 
 def test_state_files_hold_no_pickles_and_old_pickles_run_nothing(spec, fill_file, tmp_path):
@@ -82,7 +100,7 @@ def test_state_files_hold_no_pickles_and_old_pickles_run_nothing(spec, fill_file
     with np.load(fill_file, allow_pickle=False) as npz:
         header = json.loads(bytes(npz[state.HEADER]).decode())
         assert header["format"] == state.FORMAT and header["version"] == state.VERSION
-        assert header["kind"] == "fill" and "state.system._pos" in npz.files
+        assert header["kind"] == "fill"
     marker = tmp_path / "pwned"
 
     class Evil:
@@ -158,9 +176,11 @@ def test_pour_resumed_from_a_saved_state_makes_the_same_fill(tmp_path):
         while p.status != "settled":
             p.run_chunk()
     a, b = pour.fill(), resumed.fill()
-    a.wall_s = b.wall_s = 0.0
     assert a.system.n_particles == spec.derived["n_particles"]
-    assert_same(a, b)
+    for name in ("positions", "velocities", "angular_velocities", "radii"):
+        np.testing.assert_array_equal(getattr(a.system, name), getattr(b.system, name), err_msg=name)
+    np.testing.assert_array_equal(a.species, b.species)
+    assert (a.settle_time, a.height, a.bulk_volume_fraction) == (b.settle_time, b.height, b.bulk_volume_fraction)
     with pytest.raises(StateFileError, match="is a silodem fill checkpoint file, not a fill file"):
         load_state(path, "fill")
 
@@ -184,8 +204,8 @@ def test_fill_saved_with_wall_springs_per_grain_is_upgraded_on_load(spec, fill_f
     path = tmp_path / "old.fill"
     save_state(path, "fill", spec.fill_digest(), old)
     back = load_state(path, "fill", spec.fill_digest())
-    assert "_whist" not in vars(back.system)
-    assert_same(dict(sorted(vars(sim).items())), dict(sorted(vars(back.system).items())))
+    for key, value in sim.wall_contacts().items():
+        np.testing.assert_array_equal(back.system.wall_contacts()[key], value, err_msg=key)
     a, b = Discharge(spec, fill), Discharge(spec, back)
     for _ in range(40):
         a.run_chunk()

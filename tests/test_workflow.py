@@ -1,24 +1,30 @@
 """The Snakemake workflow: the default and CI configs plan every rule; bad configs fail with
-the offending key named."""
+the offending key named; the constants checker; and, in the end-to-end tier, the CI campaign
+built once (tests/conftest.py: ci_campaign) and read by every test of its outputs, reruns of
+one rule or one file, a killed campaign resumed, and a campaign with gravity lowered that the
+check fails."""
 import subprocess
 
 import pytest
-from workflow_copy import ROOT, copy_checkout
 
+from conftest import ROOT, copy_checkout, planned_jobs, snakemake
 
-def snakemake(*args, cwd=ROOT):
-    return subprocess.run(["snakemake", *args], cwd=cwd, capture_output=True, text=True, timeout=300)
+RULES = ("fill", "simulate", "aggregate", "fit", "contact_properties",
+         "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8")
 
 
 @pytest.mark.parametrize("config", ["config/config.yaml", "config/ci.yaml", "config/paper.yaml"])
 def test_dry_run_plans_every_rule(config, tmp_path):
-    """A dry run of a fresh copy plans fills, simulations, datasets, fits and every figure."""
+    """The DAG of a fresh copy holds fills, simulations (one per run of the config), datasets,
+    fits and every figure."""
+    import yaml
+    from silodem.campaign import run_table
     work = copy_checkout(tmp_path)
-    res = snakemake("-n", "--cores", "2", "--configfile", config, cwd=work)
-    assert res.returncode == 0, res.stderr + res.stdout
-    for rule in ("fill", "simulate", "aggregate", "fit", "contact_properties",
-                 "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8"):
-        assert f"\n{rule} " in res.stdout, rule
+    jobs = planned_jobs(work, "--configfile", config)
+    assert all(jobs.get(rule, 0) >= 1 for rule in RULES), jobs
+    merged = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    merged.update(yaml.safe_load((ROOT / config).read_text()))
+    assert jobs["simulate"] == len(run_table(merged))
 
 
 def test_default_campaign_covers_the_papers_sweep():
@@ -41,7 +47,7 @@ def test_unknown_config_key_is_named(tmp_path):
     """Schema validation: an unknown key fails the workflow before any job, naming the key."""
     bad = tmp_path / "bad.yaml"
     bad.write_text((ROOT / "config/ci.yaml").read_text() + "colour: red\n")
-    res = snakemake("-n", "--cores", "1", "--configfile", str(bad))
+    res = snakemake("-n", "--cores", "1", "--configfile", str(bad), timeout=300)
     assert res.returncode != 0
     assert "colour" in res.stdout + res.stderr
 
@@ -51,7 +57,7 @@ def test_renamed_engine_key_is_named(tmp_path):
     workflow naming its new name, engine.impact_dt_fraction."""
     bad = tmp_path / "old.yaml"
     bad.write_text((ROOT / "config/ci.yaml").read_text().replace("impact_dt_fraction:", "dt_fraction:"))
-    res = snakemake("-n", "--cores", "1", "--configfile", str(bad))
+    res = snakemake("-n", "--cores", "1", "--configfile", str(bad), timeout=300)
     assert res.returncode != 0
     assert "'engine.dt_fraction' was renamed 'engine.impact_dt_fraction'" in res.stdout + res.stderr
 
@@ -98,123 +104,166 @@ def test_claims_without_data_fail():
 
 
 def _run_checker(tmp_path, constants, bands):
-    """workflow/scripts/check_constants.py in a subprocess, with the snakemake object it gets
-    from Snakemake; returns the CompletedProcess."""
+    """workflow/scripts/check_constants.py run in this process with the snakemake object it
+    gets from Snakemake; returns the SystemExit it raised (None if it ended normally)."""
     import json
-    import sys
+    import runpy
+    import types
+
     import pandas as pd
-    (tmp_path / "constants.json").write_text(json.dumps({"constants": constants}))
     from silodem.provenance import write_csv_atomic
+    (tmp_path / "constants.json").write_text(json.dumps({"constants": constants}))
     write_csv_atomic(pd.DataFrame(columns=["case", "R", "chi_f", "W", "W_err"]), tmp_path / "per_run.csv")
-    driver = tmp_path / "driver.py"
-    driver.write_text(
-        "import runpy, types\n"
-        "ns = types.SimpleNamespace\n"
-        "class Params(dict):\n"
-        "    __getattr__ = dict.__getitem__\n"
-        f"snakemake = ns(input=ns(constants={str(tmp_path / 'constants.json')!r}, "
-        f"per_run={str(tmp_path / 'per_run.csv')!r}, datasets=[], reference=[]), "
-        f"params=Params(bands={bands!r}, claims={{}}, band_sd=None), "
-        f"log=[{str(tmp_path / 'check.log')!r}], output=ns(report={str(tmp_path / 'check.txt')!r}))\n"
-        f"runpy.run_path({str(ROOT / 'workflow/scripts/check_constants.py')!r}, "
-        "init_globals={'snakemake': snakemake})\n")
-    return subprocess.run([sys.executable, str(driver)], capture_output=True, text=True, timeout=120)
+
+    class Params(dict):
+        __getattr__ = dict.__getitem__
+    ns = types.SimpleNamespace
+    job = ns(input=ns(constants=str(tmp_path / "constants.json"), per_run=str(tmp_path / "per_run.csv"),
+                      datasets=[], reference=[]),
+             params=Params(bands=bands, claims={}, band_sd=None), log=[str(tmp_path / "check.log")],
+             output=ns(report=str(tmp_path / "check.txt")))
+    try:
+        runpy.run_path(str(ROOT / "workflow/scripts/check_constants.py"), init_globals={"snakemake": job})
+    except SystemExit as exc:
+        return exc
+    return None
 
 
 def test_checker_script_exits_non_zero_naming_the_constant(tmp_path):
     """The workflow's check job on a wrong constants file exits non-zero, names the failing
-    constant with its value and band, and writes no report; on a good one it exits 0."""
+    constant with its value and band, and writes no report; on a good one it ends normally
+    and the report holds a PASS per constant."""
     bands = {"phi_inf": [0.3, 0.75], "alpha": [3, 14]}
     bad = _run_checker(tmp_path, {"phi_inf": {"value": 0.9, "error": 0.01}, "alpha": {"value": 8.0, "error": 1.0}},
                        bands)
-    assert bad.returncode != 0
-    assert "FAIL phi_inf = 0.9 +- 0.01, band [0.3, 0.75]" in bad.stderr and "alpha" not in bad.stderr, bad.stderr
+    assert bad is not None and bad.code != 0
+    assert "FAIL phi_inf = 0.9 +- 0.01, band [0.3, 0.75]" in str(bad.code) and "alpha" not in str(bad.code)
     assert not (tmp_path / "check.txt").exists()
     good = _run_checker(tmp_path, {"phi_inf": {"value": 0.6, "error": 0.01}, "alpha": {"value": 8.0, "error": 1.0}},
                         bands)
-    assert good.returncode == 0, good.stderr
+    assert good is None
     assert (tmp_path / "check.txt").read_text().count("PASS") == 2
 
 
-def test_ci_campaign_end_to_end(tmp_path):
-    """The CI campaign on a fresh copy: every rule runs, every figure and constant is
-    produced (the paper points' comparison included), the constants check against the seed
-    reference passes; then '-R fit' refits without resimulating, a deleted figure is rebuilt
-    alone, and the effective-size target builds from the same runs."""
+# ---------------------------------------------------------------- the CI campaign (end-to-end tier)
+def _stamps(paths):
+    return {p: p.stat().st_mtime_ns for p in paths}
+
+
+@pytest.mark.slow
+def test_ci_campaign_passes_its_check(ci_campaign):
+    """The CI campaign on a fresh copy: every rule ran (Snakemake checks the outputs), the
+    constants check against the seed reference passes (the claims and the reference's 27
+    checks), and the paper points' comparison holds both cases' W ratio."""
+    import pandas as pd
+    check = (ci_campaign / "results/constants/check.txt").read_text()
+    assert "FAIL" not in check and check.count("PASS") >= 3 + 27
+    assert "PASS mean W / reference - 1 over the 15 runs of all cases" in check
+    comparison = pd.read_csv(ci_campaign / "results/constants/paper_points.csv", comment="#")
+    assert {"W_over_eq8", "W_ratio_fine_over_coarse"} <= set(comparison.quantity)
+
+
+@pytest.mark.slow
+def test_ci_campaign_figures_show_its_own_numbers(ci_campaign, tmp_path):
+    """Fig. 7's and Fig. 8's points are the campaign's own Omega phi_c and scaled flow rates
+    (drawn again from its results/constants files and read back)."""
+    import math
+    from conftest import panel, same_points
+    from siloflow import figures
+    from siloflow.io import read_constants, read_table
+    per_run = read_table(ci_campaign / "results/constants/per_run.csv")
+    constants = read_constants(ci_campaign / "results/constants/constants.json")
+    assert len(per_run) == 15
+    fig = figures.fig7(tmp_path / "fig7.pdf", per_run, constants)
+    same_points(panel(fig, "(b) collapse"), per_run.R_prime, per_run.omega_phi_c)
+    fig = figures.fig8(tmp_path / "fig8.pdf", per_run, constants)
+    same_points(fig.axes[0], per_run.R / per_run.r_e, per_run.W / (per_run.rho * math.sqrt(9.81) * per_run.r_e**2.5))
+
+
+@pytest.mark.slow
+def test_refit_reruns_the_fits_and_what_follows_without_resimulating(ci_campaign):
+    """'-R fit' rewrites the constants and the figures built from them; the fills and runs are
+    not touched."""
+    runs = sorted((ci_campaign / "results/runs").rglob("*.nc")) + sorted((ci_campaign / "results/fills").rglob("*"))
+    before = _stamps(runs)
+    constants = ci_campaign / "results/constants/constants.json"
+    fig7 = ci_campaign / "results/figures/fig7.pdf"
+    fitted, drawn = constants.stat().st_mtime_ns, fig7.stat().st_mtime_ns
+    res = snakemake("--cores", "2", "--configfile", "config/ci.yaml", "-R", "fit", cwd=ci_campaign, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert _stamps(runs) == before
+    assert constants.stat().st_mtime_ns > fitted and fig7.stat().st_mtime_ns > drawn
+
+
+@pytest.mark.slow
+def test_a_deleted_figure_is_rebuilt_alone(ci_campaign):
+    """A deleted figure file is made again by the same command, and nothing else is: every
+    other output keeps its modification time."""
+    results = ci_campaign / "results"
+    fig7 = results / "figures/fig7.pdf"
+    fig7.unlink()
+    others = [p for p in results.rglob("*") if p.is_file() and p.parent.name != "logs" and p.name != "fig7.png"]
+    before = _stamps(others)
+    res = snakemake("--cores", "2", "--configfile", "config/ci.yaml", cwd=ci_campaign, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert fig7.is_file() and _stamps(others) == before
+
+
+@pytest.mark.slow
+def test_report_and_effective_size_build_from_the_same_runs(ci_campaign):
+    """The HTML report holds the figures and the constants; the effective-size comparison, its
+    own target, compares every definition over the 15 runs without resimulating."""
     import numpy as np
     import pandas as pd
-    work = copy_checkout(tmp_path)
-    res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml"], cwd=work,
-                         capture_output=True, text=True, timeout=1800)
-    assert res.returncode == 0, res.stderr[-5000:]
-    for name in ("fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8"):
-        assert (work / "results/figures" / f"{name}.pdf").stat().st_size > 1000
-        assert (work / "results/figures" / f"{name}.png").stat().st_size > 1000
-    check = (work / "results/constants/check.txt").read_text()
-    assert "FAIL" not in check and check.count("PASS") >= 3 + 27     # the claims, the reference's checks
-    assert "PASS mean W / reference - 1 over the 15 runs of all cases" in check
-    # the paper's ten simulations (reference/paper_points/), compared point by point
-    comparison = (work / "results/constants/paper_points.csv").read_text()
-    assert "W_over_eq8" in comparison and "W_ratio_fine_over_coarse" in comparison
-    runs = sorted((work / "results/runs").rglob("*.nc"))
-    stamps = [p.stat().st_mtime_ns for p in runs]
-    res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "-R", "fit"], cwd=work,
-                         capture_output=True, text=True, timeout=600)
+    runs = sorted((ci_campaign / "results/runs").rglob("*.nc"))
+    before = _stamps(runs)
+    res = snakemake("--configfile", "config/ci.yaml", "--report", "report.html", cwd=ci_campaign, timeout=300)
     assert res.returncode == 0, res.stderr[-3000:]
-    assert [p.stat().st_mtime_ns for p in runs] == stamps
-    (work / "results/figures/fig7.pdf").unlink()
-    res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "-n"], cwd=work,
-                         capture_output=True, text=True, timeout=300)
-    assert "fig7 " in res.stdout and "simulate " not in res.stdout and "fit " not in res.stdout
-    res = subprocess.run(["snakemake", "fig7", "--cores", "2", "--configfile", "config/ci.yaml"], cwd=work,
-                         capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0 and (work / "results/figures/fig7.pdf").is_file()
-    assert [p.stat().st_mtime_ns for p in runs] == stamps
-    res = subprocess.run(["snakemake", "--configfile", "config/ci.yaml", "--report", "report.html"], cwd=work,
-                         capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr[-3000:]
-    # the effective-size comparison, its own target, from the same runs
-    res = subprocess.run(["snakemake", "effective_size", "--cores", "2", "--configfile", "config/ci.yaml"], cwd=work,
-                         capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stderr[-3000:]
-    table = pd.read_csv(work / "results/effective_size/effective_size.csv", comment="#")
-    assert len(table) == 10 and (table.n_runs == 15).all() and np.isfinite(table.rms).all()
-    assert (work / "results/figures/effective_size.pdf").stat().st_size > 1000
-    assert [p.stat().st_mtime_ns for p in runs] == stamps
-    report = (work / "report.html").read_text(errors="replace")
-    assert len(report) > 100_000
+    report = (ci_campaign / "report.html").read_text(errors="replace")
     for name in ("fig2", "fig7", "fig8", "constants"):
         assert name in report, name
+    res = snakemake("effective_size", "--cores", "2", "--configfile", "config/ci.yaml", cwd=ci_campaign, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    table = pd.read_csv(ci_campaign / "results/effective_size/effective_size.csv", comment="#")
+    assert len(table) == 10 and (table.n_runs == 15).all() and np.isfinite(table.rms).all()
+    assert _stamps(runs) == before
 
 
-#: 0.9 g: rigid grains' W scales as sqrt(g) (dimensional analysis), so every W falls by
-#: 1 - sqrt(0.9) = 5.1 %; the analysis keeps the nominal g, so gamma = V_c^2 / (2 g R) falls by 10 %
-LOW_GRAVITY = 0.9 * 9.81
+#: 0.8 g for case B: rigid grains' W scales as sqrt(g) (dimensional analysis), so every W of
+#: case B falls by 1 - sqrt(0.8) = 10.6 %, where the reference's band for case B's mean W is
+#: +-5.8 % (reference/ci_seeds/README.md)
+LOW_GRAVITY = 0.8 * 9.81
 
 
-def test_ci_campaign_with_a_tenth_less_gravity_fails_the_check_naming_what_moved(tmp_path):
-    """The check can fail: the CI campaign with gravity 0.9 g (W -5.1 %, the physics of a
-    code bug of that size) fails check_constants, naming the mean flow rate over all runs
-    (-6.3 % measured) and gamma (-9.6 %); the unchanged campaign passes
-    (test_ci_campaign_end_to_end)."""
+@pytest.mark.slow
+def test_case_b_with_less_gravity_fails_the_check_naming_case_b(ci_campaign, tmp_path):
+    """The check can fail: the CI campaign with case B's gravity lowered to 0.8 g (its W
+    -10.6 %, the physics of a code bug of that size) reruns case B's fills and runs alone (case
+    A's files are the shared campaign's) and fails check_constants, naming case B's mean flow
+    rate, while case A's mean passes; no check report is left."""
+    import shutil
     import xarray as xr
     import yaml
-    work = copy_checkout(tmp_path)
-    (work / "config/low_gravity.yaml").write_text(f"run: {{gravity: {LOW_GRAVITY}}}\n")
-    res = subprocess.run(["snakemake", "--cores", "2", "--configfile", "config/ci.yaml", "config/low_gravity.yaml",
-                          "--", "results/constants/check.txt"], cwd=work, capture_output=True, text=True, timeout=1800)
-    assert res.returncode != 0 and "constants check failed" in res.stderr, res.stderr[-3000:]
-    runs = list((work / "results/runs").rglob("*.nc"))
-    assert len(runs) == 15
-    for path in runs[:2]:                              # the overlay reached the runs
-        assert yaml.safe_load(xr.open_dataset(path).attrs["spec_yaml"])["gravity"] == LOW_GRAVITY
+    work = tmp_path / "wf"
+    shutil.copytree(ci_campaign, work, symlinks=True)
+    (work / "config/low_gravity_B.yaml").write_text(f"campaign: {{B: {{run: {{gravity: {LOW_GRAVITY}}}}}}}\n")
+    case_a = sorted((work / "results/runs/A").glob("*.nc")) + sorted((work / "results/fills/A").glob("*.fill"))
+    before = _stamps(case_a)
+    res = snakemake("--cores", "2", "--configfile", "config/ci.yaml", "config/low_gravity_B.yaml", "--",
+                    "results/constants/check.txt", cwd=work)
+    assert res.returncode != 0
+    assert _stamps(case_a) == before
+    runs_b = sorted((work / "results/runs/B").glob("*.nc"))
+    assert len(runs_b) == 6
+    for path in runs_b:                                  # the overlay reached case B's runs
+        with xr.open_dataset(path) as run:
+            assert yaml.safe_load(run.attrs["spec_yaml"])["gravity"] == LOW_GRAVITY
     lines = (work / "results/logs/check_constants.log").read_text().splitlines()
-    failed = sorted(set(ln for ln in lines if ln.startswith("FAIL")))      # the log repeats them in the error
-    pooled = [ln for ln in failed if "mean W / reference - 1 over the 15 runs of all cases" in ln]
-    assert len(pooled) == 1, lines
-    shift = float(pooled[0].split(" = ")[1].split(" %")[0]) / 100
-    assert -0.09 < shift < -0.02, pooled                 # -5.1 % expected, within the seed scatter
-    assert any(ln.startswith("FAIL gamma = ") for ln in failed), failed
+    ratio = {ln.split(" over the ")[1].split(" runs of ")[1].split(" = ")[0]: ln for ln in lines
+             if "mean W / reference - 1 over the" in ln}
+    assert ratio["case B"].startswith("FAIL") and ratio["case A"].startswith("PASS"), lines
+    shift = float(ratio["case B"].split(" = ")[1].split(" %")[0]) / 100
+    assert -0.16 < shift < -0.06, ratio["case B"]        # -10.6 % expected, within the seed scatter
     assert not (work / "results/constants/check.txt").exists()
 
 
@@ -294,6 +343,7 @@ def test_exact_run_names_never_collide():
             assert all(fmt(x) == f"{x:g}" for x in case["chi_f"] + case["orifice_radius"])
 
 
+@pytest.mark.slow
 def test_job_errors_land_in_their_log(tmp_path):
     """A job that fails at run time (here a fill that cannot settle within fill.max_time) has
     its error in its log file, which was left empty before."""
@@ -308,10 +358,12 @@ def test_job_errors_land_in_their_log(tmp_path):
     assert "silodem: error: the fill did not settle within fill.max_time = 0.001 s" in log, log
 
 
+@pytest.mark.slow
 def test_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
     """The workflow killed with SIGKILL (its whole process group) while the second of two
-    runs is past its first checkpoint: after 'snakemake --unlock' the same command neither
-    refills nor reruns the finished run, and the killed one resumes from its checkpoint."""
+    runs is past its first checkpoint (one at every chunk boundary): after 'snakemake
+    --unlock' the same command neither refills nor reruns the finished run, and the killed
+    one resumes from its checkpoint."""
     import os
     import signal
     import time
@@ -321,7 +373,7 @@ def test_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
     config["campaign"]["A"] = {"silo_radius": 0.012, "fill_height": 0.015, "chi_f": [1.0],
                                "orifice_radius": [0.0045, 0.005]}
     config["run"] = {"discharge": {"transient_time": 0.02, "steady_crossings": 150, "max_time": 1.0},
-                     "checkpoint": {"interval_wall_s": 0.3}}
+                     "checkpoint": {"interval_wall_s": 1e-9}}
     (work / "tiny.yaml").write_text(yaml.safe_dump(config))
     runs = [work / f"results/runs/A/chi1_R{R}_s1.nc" for R in ("0.0045", "0.005")]
     args = ["snakemake", *[str(p.relative_to(work)) for p in runs], "--cores", "1", "--configfile", "tiny.yaml"]
@@ -331,7 +383,7 @@ def test_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
     def second_started():
         done = [p for p in runs if p.exists()]
         return len(done) == 1 and any(p.with_name(p.name + ".checkpoint").exists() for p in runs if p not in done)
-    deadline = time.monotonic() + 600
+    deadline = time.monotonic() + 600          # a guard against a hung test, not a measurement
     while not second_started():
         assert proc.poll() is None, (tmp_path / "first.log").read_text()
         assert time.monotonic() < deadline, "timed out"
@@ -341,11 +393,9 @@ def test_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
     done = next(p for p in runs if p.exists())
     killed = next(p for p in runs if p is not done)
     stamps = {p: p.stat().st_mtime_ns for p in [done, work / "results/fills/A/chi1_s1.fill"]}
-    assert subprocess.run(["snakemake", "--unlock", "--cores", "1", "--configfile", "tiny.yaml"], cwd=work,
-                          capture_output=True).returncode == 0
+    assert snakemake("--unlock", "--cores", "1", "--configfile", "tiny.yaml", cwd=work).returncode == 0
     res = subprocess.run(args, cwd=work, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     assert killed.exists() and {p: p.stat().st_mtime_ns for p in stamps} == stamps
-    assert "rule fill" not in res.stdout + res.stderr
     log = work / f"results/logs/simulate/A_chi1_R{killed.name.split('_R')[1].split('_s')[0]}_s1.log"
     assert "resuming from" in log.read_text()

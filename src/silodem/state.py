@@ -167,7 +167,9 @@ def load(path) -> tuple[dict, object]:
         return header, _decode(tree, arrays)
     except StateFormatError:
         raise
-    except (zipfile.BadZipFile, EOFError, OSError, KeyError, TypeError, ValueError, AttributeError) as exc:
+    # SyntaxError: numpy parses each member's header with ast.literal_eval (bytes overwritten there)
+    except (zipfile.BadZipFile, EOFError, OSError, KeyError, TypeError, ValueError, AttributeError,
+            SyntaxError) as exc:
         raise StateFormatError(f"not a complete silodem state file ({type(exc).__name__}: {exc})") from None
 
 
