@@ -163,13 +163,17 @@ def load(path) -> tuple[dict, object]:
                 raise StateFormatError(f"state format version {header.get('version')!r}; this silodem "
                                        f"reads version {VERSION}")
             arrays = {name: npz[name] for name in npz.files if name != HEADER}
-        tree = header.pop("tree")
-        return header, _decode(tree, arrays)
     except StateFormatError:
         raise
-    # SyntaxError: numpy parses each member's header with ast.literal_eval (bytes overwritten there)
-    except (zipfile.BadZipFile, EOFError, OSError, KeyError, TypeError, ValueError, AttributeError,
-            SyntaxError) as exc:
+    except Exception as exc:
+        # any failure to read the archive is a damaged file: zipfile raises BadZipFile (a CRC
+        # error), numpy's parser of a member's header SyntaxError, tokenize.TokenError or
+        # ValueError, depending on the bytes that were overwritten
+        raise StateFormatError(f"not a complete silodem state file ({type(exc).__name__}: {exc})") from None
+    try:
+        tree = header.pop("tree")
+        return header, _decode(tree, arrays)
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise StateFormatError(f"not a complete silodem state file ({type(exc).__name__}: {exc})") from None
 
 
