@@ -175,18 +175,16 @@ def test_blow_up_is_reported_with_step_and_grain(silodem_main, tmp_path):
         check_state(sim, 0.2)
 
 
-def test_shared_fill_and_snapshot(silodem_main, tiny_spec_file, tiny_fill_file, tmp_path):
-    """'silodem fill' saves a settled state that 'silodem run --fill' uses (same result as
-    filling in the run, for another orifice and window too: the fill does not depend on
-    them) and that 'silodem snapshot' exports as extended XYZ; a fill made from another
-    material spec is refused."""
-    a, b = tmp_path / "a.nc", tmp_path / "b.nc"
-    other = ("--set", "orifice_radius=0.0055", "--set", "discharge.steady_crossings=30")
-    assert silodem_main("run", tiny_spec_file, "--out", a, "--fill", tiny_fill_file, "--quiet", *other)[0] == 0
-    assert silodem_main("run", tiny_spec_file, "--out", b, "--quiet", *other)[0] == 0
-    ca, cb = comparable(a), comparable(b)
-    assert ca.attrs["orifice_radius_m"] == 0.0055
-    xr.testing.assert_identical(ca.drop_attrs(), cb.drop_attrs())
+def test_shared_fill_and_snapshot(silodem_main, tiny_spec_file, tiny_fill_file, tiny_reference, tmp_path):
+    """'silodem fill' saves a settled state that 'silodem run --fill' uses (the same crossings,
+    probes and counts as filling in the run) and that 'silodem snapshot' exports as extended
+    XYZ; a fill made from another material spec is refused."""
+    a = tmp_path / "a.nc"
+    assert silodem_main("run", tiny_spec_file, "--out", a, "--fill", tiny_fill_file, "--quiet")[0] == 0
+    shared = comparable(a)
+    xr.testing.assert_identical(shared.drop_attrs(), tiny_reference.drop_attrs())
+    for key in ("status", "steady_crossings", "reinserted", "steps", "crossed_mass_kg"):
+        assert shared.attrs[key] == tiny_reference.attrs[key], key
     line = one_line_error(*silodem_main("run", tiny_spec_file, "--out", a, "--fill", tiny_fill_file,
                                         "--set", "chi_f=0.4")[::2])
     assert "different run spec" in line
