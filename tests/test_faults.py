@@ -256,7 +256,8 @@ def test_corrupted_checkpoint_is_named_with_what_to_do(silodem_main, tiny_spec_f
     with pytest.raises(Interrupted):
         runner.run(load_spec(tiny_spec_file), out, fill_path=tiny_fill_file, progress=SignalAt(5))
     data = bytearray(ckpt.read_bytes())
-    data[len(data) // 2: len(data) // 2 + 64] = bytes(64)
+    middle = slice(len(data) // 2, len(data) // 2 + 64)
+    data[middle] = bytes(b ^ 0xFF for b in data[middle])              # every bit of 64 bytes flipped
     ckpt.write_bytes(bytes(data))
     line = one_line_error(*silodem_main("run", tiny_spec_file, "--out", out)[::2])
     assert f"{ckpt} is not a usable silodem checkpoint file" in line and "delete it or start afresh" in line

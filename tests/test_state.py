@@ -136,16 +136,20 @@ def test_version_kind_and_spec_are_checked_on_load(spec, fill_file, tmp_path):
         load_state(tmp_path / "missing.fill", "fill")
 
 
-def test_bytes_overwritten_anywhere_are_refused_as_a_bad_file(fill_file, tmp_path):
-    """64 zero bytes written at any of 400 places of a fill file (its archive directory, a
-    member's header, its data) where they change it: loading refuses it with StateFileError,
-    never another exception (a member's header is parsed by numpy with ast.literal_eval)."""
+@pytest.mark.parametrize("damage", ["zeroed", "flipped"])
+def test_bytes_overwritten_anywhere_are_refused_as_a_bad_file(fill_file, tmp_path, damage):
+    """64 bytes zeroed or with every bit flipped at any of 300 places of a fill file (its
+    archive directory, a member's header, its data), wherever that changes them: loading
+    refuses it with StateFileError, never another exception (a member's header is parsed by
+    numpy with ast.literal_eval)."""
     data = fill_file.read_bytes()
     bad = tmp_path / "bad.fill"
-    for at in np.linspace(0, len(data) - 64, 400).astype(int):
-        if data[at:at + 64] == bytes(64):
+    for at in np.linspace(0, len(data) - 64, 300).astype(int):
+        old = data[at:at + 64]
+        new = bytes(64) if damage == "zeroed" else bytes(b ^ 0xFF for b in old)
+        if new == old:
             continue
-        bad.write_bytes(data[:at] + bytes(64) + data[at + 64:])
+        bad.write_bytes(data[:at] + new + data[at + 64:])
         with pytest.raises(StateFileError, match="not a usable silodem fill file"):
             load_state(bad, "fill")
 
