@@ -263,10 +263,46 @@ def test_corrupted_checkpoint_is_named_with_what_to_do(silodem_main, tiny_spec_f
     assert f"{ckpt} is not a usable silodem checkpoint file" in line and "delete it or start afresh" in line
 
 
+def test_a_failed_checkpoint_write_keeps_the_previous_one(tiny_spec_file, tiny_reference, tmp_path, monkeypatch):
+    """A checkpoint that cannot be written (ENOSPC raised half-way through the write) warns
+    and keeps the previous one intact, with no temporary file left; the run stopped after it
+    names that checkpoint, and resumed from it ends with the uninterrupted file.  (The real
+    full disk: test_full_disk_keeps_the_previous_checkpoint.)"""
+    import errno
+    import io
+    from silodem import state
+    from silodem.interrupt import Interrupted
+    spec = load_spec(tiny_spec_file)
+    out = tmp_path / "r.nc"
+    ckpt = runner.checkpoint_path(out)
+    with pytest.raises(Interrupted):
+        runner.run(spec, out, progress=SignalAt(20))
+    first = ckpt.read_bytes()
+    real_dump = state.dump
+
+    def disk_full(f, *args):
+        real_dump(io.BytesIO(), *args)
+        f.write(first[:1000])
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(state, "dump", disk_full)
+    stream = io.StringIO()
+    progress = SignalAt(20)
+    progress.stream = stream
+    with pytest.raises(Interrupted, match=f"the last checkpoint {ckpt} .* is kept"):
+        runner.run(spec, out, progress=progress)
+    assert "could not write the checkpoint" in stream.getvalue() and "the previous one" in stream.getvalue()
+    assert ckpt.read_bytes() == first and sorted(p.name for p in tmp_path.iterdir()) == ["r.nc.checkpoint"]
+    monkeypatch.setattr(state, "dump", real_dump)
+    runner.run(spec, out)
+    xr.testing.assert_identical(tiny_reference, comparable(out))
+
+
+@pytest.mark.slow
 def test_full_disk_keeps_the_previous_checkpoint(checkpointed_spec_file, checkpointed_reference, tmp_path):
-    """On a small tmpfs filled up after the first checkpoint: later checkpoints fail with a
-    warning and the previous one is kept intact; the final write fails with one error naming
-    the kept checkpoint; with space again the same run resumes to the uninterrupted file."""
+    """On a small tmpfs (a real file system, as root) filled up after the first checkpoint:
+    later checkpoints fail with a warning and the previous one is kept intact; the final write
+    fails with one error naming the kept checkpoint; with space again the same run resumes to
+    the uninterrupted file."""
     import io
     from silodem.checkpoint import load_state
     disk = tmpfs(tmp_path / "disk", "16m")

@@ -1,7 +1,8 @@
 """Silo discharge runs: mass balance, Beverloo, the bulk slab flux, no segregation, clogging,
-determinism, blow-up reports, shared fills.  The fast tier runs the 600-grain TINY run
-(tests/conftest.py); the end-to-end tier two 4000-grain runs long enough to resolve the
-flux balance and a 5 % segregation."""
+blow-up reports, shared fills, the run file's self-description.  The fast tier reads the
+600-grain TINY run (tests/conftest.py); the end-to-end tier makes two 4000-grain runs long
+enough for Beverloo, the flux balance and a shift of 0.045 of the fine fraction.  Same spec,
+same file: test_threads (a whole run on 1 and 2 threads) and test_faults (resumed runs)."""
 import math
 
 import numpy as np
@@ -95,8 +96,8 @@ def test_monodisperse_flow_is_steady_and_close_to_beverloo(mono):
 @pytest.mark.parametrize("which", ["tiny", pytest.param("binary", marks=pytest.mark.slow)])
 def test_binary_outflow_keeps_the_bulk_fine_fraction(which, request):
     """chi_f = 0.5, size ratio 1.5: the fine number fraction of the steady outflow equals the
-    bulk one within three binomial standard errors (no segregation during discharge): 100
-    crossings resolve a 15 % excess of fines, the 800 of the end-to-end tier 5 %."""
+    bulk one (0.77) within three binomial standard errors (no segregation during discharge):
+    TINY's 100 crossings resolve a shift of 0.13, the 800 of the end-to-end tier 0.045."""
     ds = request.getfixturevalue(which)
     fine = ds.species.values[steady(ds)] == 0
     n = fine.size
