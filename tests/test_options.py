@@ -26,7 +26,7 @@ def test_total_cap_follows_the_rigid_body_sliding_impact(angle_deg):
     7/2 mu (1 + e) < tan(angle), so it slides for the whole contact and the rigid-body result
     is v_t' = v_t - mu (1 + e) v_n, with e its own normal restitution.  With the total cap
     (|F_t| = mu F_n throughout) the tangential impulse is mu times the normal one at every step:
-    within 1 % (the issue's bound; measured to rounding).  The elastic cap adds the tangential
+    within 1 % (measured to rounding).  The elastic cap adds the tangential
     dashpot while the spring builds up (|F_t| > mu F_n at the start of the contact): its
     tangential impulse is larger, v_t' 1.6-3.6 % below the rigid-body value here."""
     v = 0.5

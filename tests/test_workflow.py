@@ -198,11 +198,12 @@ def test_refit_reruns_the_fits_and_what_follows_without_resimulating(ci_campaign
 @pytest.mark.slow
 def test_a_deleted_figure_is_rebuilt_alone(ci_campaign):
     """A deleted figure file is made again by the same command, and nothing else is: every
-    other output keeps its modification time."""
+    other output (logs apart) keeps its modification time."""
     results = ci_campaign / "results"
     fig7 = results / "figures/fig7.pdf"
     fig7.unlink()
-    others = [p for p in results.rglob("*") if p.is_file() and p.parent.name != "logs" and p.name != "fig7.png"]
+    others = [p for p in results.rglob("*") if p.is_file() and p.relative_to(results).parts[0] != "logs"
+              and p.name != "fig7.png"]
     before = _stamps(others)
     res = snakemake("--cores", "2", "--configfile", "config/ci.yaml", cwd=ci_campaign, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
