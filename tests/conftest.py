@@ -161,6 +161,15 @@ def checkpointed_reference(checkpointed_spec_file):
     return comparable(path)
 
 
+def assert_same_fill(a, b):
+    """Two Fill objects hold the same settled grains, bit for bit (their wall times apart)."""
+    import numpy as np
+    for name in ("positions", "velocities", "angular_velocities", "radii"):
+        np.testing.assert_array_equal(getattr(a.system, name), getattr(b.system, name), err_msg=name)
+    np.testing.assert_array_equal(a.species, b.species)
+    assert (a.settle_time, a.height, a.bulk_volume_fraction) == (b.settle_time, b.height, b.bulk_volume_fraction)
+
+
 # ---------------------------------------------------------------- figures read back
 def plotted_points(ax):
     """All error-bar points drawn in the matplotlib axes ``ax`` as an (n, 2) array of (x, y),

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from conftest import TINY, comparable, one_line_error, silodem_popen, silodem_process, skip_or_fail
+from conftest import TINY, assert_same_fill, comparable, one_line_error, silodem_popen, silodem_process, skip_or_fail
 from silodem import preflight, runner
 from silodem.progress import Progress
 from silodem.provenance import write_atomic
@@ -419,10 +419,7 @@ def test_killed_fill_resumes_from_its_checkpoint_to_the_same_fill(checkpointed_s
     assert res.returncode == 0, res.stderr
     assert "resuming from" in res.stderr and not ckpt.exists()
     a, b = load_state(uninterrupted, "fill"), load_state(out, "fill")
-    for name in ("positions", "velocities", "angular_velocities", "radii"):
-        np.testing.assert_array_equal(getattr(a.system, name), getattr(b.system, name), err_msg=name)
-    np.testing.assert_array_equal(a.species, b.species)
-    assert (a.settle_time, a.height, a.bulk_volume_fraction) == (b.settle_time, b.height, b.bulk_volume_fraction)
+    assert_same_fill(a, b)
 
 
 @pytest.mark.slow

@@ -6,6 +6,7 @@ import pickle
 import numpy as np
 import pytest
 
+from conftest import assert_same_fill
 from silodem import state
 from silodem.checkpoint import StateFileError, load_state, save_state
 from silodem.silo import Discharge, make_fill
@@ -195,10 +196,7 @@ def test_pour_resumed_from_a_saved_state_makes_the_same_fill(tmp_path):
             p.run_chunk()
     a, b = pour.fill(), resumed.fill()
     assert a.system.n_particles == spec.derived["n_particles"]
-    for name in ("positions", "velocities", "angular_velocities", "radii"):
-        np.testing.assert_array_equal(getattr(a.system, name), getattr(b.system, name), err_msg=name)
-    np.testing.assert_array_equal(a.species, b.species)
-    assert (a.settle_time, a.height, a.bulk_volume_fraction) == (b.settle_time, b.height, b.bulk_volume_fraction)
+    assert_same_fill(a, b)
     with pytest.raises(StateFileError, match="is a silodem fill checkpoint file, not a fill file"):
         load_state(path, "fill")
 

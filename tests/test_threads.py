@@ -10,13 +10,13 @@ on 1 and 2 threads.  Without 2 threads the comparisons are skipped, except in CI
 where they fail.
 """
 import math
-import os
 
 import numba
 import numpy as np
 import pytest
 
 import silodem
+from conftest import skip_or_fail
 
 N = 1500
 R_SMALL, R_LARGE = 1.0e-3, 2.5e-3
@@ -121,10 +121,7 @@ def require_two_threads():
     """Skip without 2 numba threads; in CI (CI set) fail instead, so that CI cannot pass
     without comparing thread counts."""
     if numba.config.NUMBA_NUM_THREADS < 2:
-        why = f"needs NUMBA_NUM_THREADS >= 2 (have {numba.config.NUMBA_NUM_THREADS})"
-        if os.environ.get("CI"):
-            pytest.fail(why + ": CI must compare 1 and 2 threads")
-        pytest.skip(why)
+        skip_or_fail(f"needs NUMBA_NUM_THREADS >= 2 (have {numba.config.NUMBA_NUM_THREADS})")
 
 
 def test_thread_count_independence(state, restore_threads):
