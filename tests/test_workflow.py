@@ -362,7 +362,7 @@ def test_job_errors_land_in_their_log(tmp_path):
 @pytest.mark.slow
 def test_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
     """The workflow killed with SIGKILL (its whole process group) while the second of two
-    runs is past its first checkpoint (one at every chunk boundary): after 'snakemake
+    runs is past its first checkpoint (one at every 1000-step chunk boundary): after 'snakemake
     --unlock' the same command neither refills nor reruns the finished run, and the killed
     one resumes from its checkpoint."""
     import os
@@ -374,7 +374,7 @@ def test_killed_campaign_resumes_without_rerunning_finished_runs(tmp_path):
     config["campaign"]["A"] = {"silo_radius": 0.012, "fill_height": 0.015, "chi_f": [1.0],
                                "orifice_radius": [0.0045, 0.005]}
     config["run"] = {"discharge": {"transient_time": 0.02, "steady_crossings": 150, "max_time": 1.0},
-                     "checkpoint": {"interval_wall_s": 1e-9}}
+                     "chunk_steps": 1000, "checkpoint": {"interval_wall_s": 1e-9}}
     (work / "tiny.yaml").write_text(yaml.safe_dump(config))
     runs = [work / f"results/runs/A/chi1_R{R}_s1.nc" for R in ("0.0045", "0.005")]
     args = ["snakemake", *[str(p.relative_to(work)) for p in runs], "--cores", "1", "--configfile", "tiny.yaml"]
