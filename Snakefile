@@ -8,6 +8,24 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
+# Snakemake merges a --configfile into config/config.yaml key by key, so a campaign given there
+# would keep the default's other cases; here each top-level block a --configfile names
+# replaces the default's whole (siloflow.configs).
+if workflow.config_settings.configfiles:
+    import yaml as _yaml
+    from siloflow.configs import layered_config
+
+    with open("config/config.yaml") as _f:
+        _default = _yaml.safe_load(_f)
+    _given = []
+    for _path in workflow.config_settings.configfiles:
+        with open(_path) as _f:
+            _given.append(_yaml.safe_load(_f))
+    _layered = layered_config(_default, _given, workflow.config_settings.config)
+    config.clear()
+    config.update(_layered)
+
+
 if "dt_fraction" in config.get("engine", {}):
     raise WorkflowError("config key 'engine.dt_fraction' was renamed 'engine.impact_dt_fraction': it sets only the "
                         "time step of the contact-property impacts (results/engine/contact_properties.csv); the "
@@ -17,11 +35,12 @@ validate(config, "workflow/schemas/config.schema.yaml")
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/engine.smk"
+# the studies first: each adds its set of runs to SIMULATIONS, whose rules simulate.smk writes
+include: "workflow/rules/sensitivity.smk"
+include: "workflow/rules/paper_points.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analysis.smk"
 include: "workflow/rules/figures.smk"
-include: "workflow/rules/sensitivity.smk"
-include: "workflow/rules/paper_points.smk"
 
 
 rule all:

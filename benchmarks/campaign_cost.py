@@ -25,7 +25,7 @@ import pandas as pd
 import xarray as xr
 import yaml
 
-from silodem.campaign import fill_spec, run_spec, run_table
+from siloflow.campaign import fill_spec, run_spec, run_table
 from silodem.spec import load_spec
 
 G = 9.81

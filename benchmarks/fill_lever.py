@@ -21,7 +21,7 @@ import sys
 import pandas as pd
 import yaml
 
-from silodem.campaign import paper_points_table
+from siloflow.studies import paper_points_table
 from silodem.runner import load_fill
 from silodem.spec import load_spec, parse_override
 from siloflow.paper_points import point_frame, protocol_comparison

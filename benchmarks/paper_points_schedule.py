@@ -3,8 +3,8 @@
 Takes each run's fill and discharge seconds from a paper-points table (``points.csv``:
 ``fill_job_wall_s`` and ``run_job_wall_s``, Snakemake's benchmark wall seconds of each
 1-thread job) and schedules them as ``snakemake --cores N`` does with the workflow's
-priorities (``silodem.campaign.paper_points_priorities``; a run's discharge after its fill;
-``silodem.campaign.list_schedule``).  Prints per core count the bound (the job seconds over the
+priorities (``siloflow.studies.paper_points_priorities``; a run's discharge after its fill;
+``siloflow.schedule.list_schedule``).  Prints per core count the bound (the job seconds over the
 cores at full use, or the longest fill + discharge chain once there are enough cores), the
 makespan in the workflow's priority order and in the reverse order, and, with every job's
 cost drawn anew within +-``--jitter`` (a machine whose speed varies), the mean and the largest
@@ -22,7 +22,8 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from silodem.campaign import list_schedule, paper_points_priorities, paper_points_table
+from siloflow.schedule import list_schedule
+from siloflow.studies import paper_points_priorities, paper_points_table
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 

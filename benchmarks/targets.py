@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 import silodem
-from silodem.silo import make_fill
+from silodem.filling import make_fill
 from silodem.spec import load_spec
 from silo_bench import DEFAULT_BENCH, load_case, make_system
 from profile_step import profile

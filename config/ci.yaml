@@ -1,4 +1,7 @@
 # Tiny campaign for CI: every rule and every figure, in a few minutes on 2 cores.
+#   snakemake --cores 2 --configfile config/ci.yaml
+# Each top-level block here replaces config/config.yaml's whole; the keys not here
+# (paper_points_reference) keep its values.
 campaign:
   A:                          # glass, r_f = 1.0 mm, r_c = 1.5 mm
     silo_radius: 0.018        # m
@@ -10,6 +13,9 @@ campaign:
     fill_height: 0.08
     chi_f: [0.0, 0.16]
     orifice_radius: [0.0625, 0.075, 0.0875]
+    run:                      # as config/config.yaml's case B
+      discharge: {transient_time: 0.15, max_time: 5.0}
+      checks: {max_overlap_fraction: 0.8}
 seeds: [1]
 threads_per_simulation: 1
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
@@ -21,7 +27,12 @@ analysis:
 engine:
   impact_speed: 0.5
   impact_dt_fraction: 0.02  # time step / contact time of the contact-property impacts only
-checks:                       # claims: inherited from config/config.yaml
+checks:
+  claims:                     # the paper's qualitative claims, as in config/config.yaml
+    w_increases_with_chi_f: true
+    max_velocity_spread: 0.30
+    fine_fraction_max_pull: 4.0
+    fine_fraction_cases: [A]
   # Regression reference (README: Regression reference of the CI campaign): this campaign
   # over seeds 1-8 (config/ci_reference_seeds.yaml), reduced by the rule 'reference'; every
   # constant listed, every run's W and each case's (and all runs') mean W / reference - 1 must

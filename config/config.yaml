@@ -33,10 +33,9 @@ engine:
   impact_speed: 0.5
   impact_dt_fraction: 0.02  # time step / contact time of the contact-property impacts only
 checks:
-  # The paper's qualitative claims, checked by check_constants for every campaign: the
-  # Snakefile always reads this file first, so --configfile config/ci.yaml (or any other
-  # campaign's file) inherits them.  Regression bands of one campaign's constants belong in
-  # that campaign's file (config/ci.yaml: the CI campaign's).
+  # The paper's qualitative claims, checked by check_constants.  A campaign's own file given
+  # with --configfile keeps them unless it has a checks: block of its own, which replaces
+  # this one whole (config/ci.yaml: the claims and the CI campaign's regression bands).
   claims:
     w_increases_with_chi_f: true      # Fig. 2: more fines, more flow
     max_velocity_spread: 0.30         # scaled centre velocity across chi_f (paper: < 1 %, 7 %);

@@ -27,7 +27,7 @@ points:                         # the paper's ten: one orifice per case, its fiv
       orifice_radius: 0.015
       silo_radius: 0.0322
       fill_height: 0.2575       # 4 silo diameters: 35,000 (chi_f = 0) to 118,000 (chi_f = 1) grains
-      # poured in 16 layers, each once the one before has landed (silodem.silo): the grains
+      # poured in 16 layers, each once the one before has landed (silodem.filling): the grains
       # land at the same capped speed as in a one-shot pour, at 18 % less CPU time measured
       # on a 4,800-grain column of this height (README).  Case B pours at once: its soft
       # grains ring after landing, so a layer would wait its full time.

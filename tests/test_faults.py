@@ -10,7 +10,6 @@ import signal
 import subprocess
 import time
 
-import numpy as np
 import pytest
 import xarray as xr
 

@@ -1,6 +1,6 @@
 """Engine and protocol options of the sensitivity study (silodem.contact, silodem.spec,
-silodem.silo): the tangential cap, wall contact parameters, the YADE reading of the paper's
-parameters, the dense fill, discharge without reinsertion, polydispersity.  Each against an
+silodem.filling, silodem.discharge): the tangential cap, wall contact parameters, the YADE
+reading of the paper's parameters, the dense fill, discharge without reinsertion, polydispersity.  Each against an
 analytic result or a conservation law; defaults leave results unchanged."""
 import math
 
@@ -12,7 +12,7 @@ from conftest import TINY
 from silodem import ContactParams, Plane, System, runner
 from silodem.contact import contact_force
 from silodem.impact import simulate_impact
-from silodem.silo import make_fill
+from silodem.filling import make_fill
 from silodem.spec import SpecError, contact_laws, load_spec
 
 R1, RHO, G = 1.0e-3, 2400.0, 9.81
@@ -178,7 +178,7 @@ def test_fill_steps_at_its_own_time_step_and_the_discharge_at_the_runs(fills):
     """fill.dt_fraction = 0.04: the pour and settling step at 0.04 t_c, the discharge from its
     first step at dt_fraction (0.02 t_c); the fill ends at rest by its own criterion with
     every grain in, as the default fill does."""
-    from silodem.silo import Discharge
+    from silodem.discharge import Discharge
     spec = load_spec({**SMALL_FILL, "fill": {"dt_fraction": 0.04}})
     tc = spec.derived["contact_time_lightest_pair_s"]
     fill = make_fill(spec)
@@ -203,7 +203,7 @@ def test_discharge_skin_sets_the_verlet_skin_and_keeps_the_forces(fills):
     stop it: lost history)."""
     import copy
 
-    from silodem.silo import Discharge
+    from silodem.discharge import Discharge
     runs = {}
     for frac in (None, 0.1):
         spec = load_spec({**SMALL_FILL, "fill": {"protocol": "loose"}, "discharge": {"skin_fraction": frac}})
@@ -232,7 +232,7 @@ def test_layered_fill_pours_each_layer_above_the_grains_in_and_packs_as_the_one_
     slower than the cap and every layered grain at it, so the layered slab packs a little
     closer: +0.0005 to +0.020 over seeds 2-5 (measured); in the paper's tall columns both
     land at the cap (+0.004 at 19,000 grains, 0.26 m, layers at fixed times)."""
-    from silodem import silo
+    from silodem import filling
 
     spec = load_spec({**SMALL_FILL, "fill": {"layers": 4}})
     real, added = System.add_particles, []
@@ -244,11 +244,11 @@ def test_layered_fill_pours_each_layer_above_the_grains_in_and_packs_as_the_one_
         return real(sim, positions, radii, densities, velocity)
 
     monkeypatch.setattr(System, "add_particles", spy)
-    layered = silo.make_fill(spec)
+    layered = filling.make_fill(spec)
     n = spec.derived["n_particles"]
     assert len(added) == 3
     assert [a[1] for a in added] == [n - sum(a[0] for a in added[k:]) for k in range(3)]
-    v_cap = silo.fill_speed_cap(spec.values, float(layered.system.masses.max()))
+    v_cap = filling.fill_speed_cap(spec.values, float(layered.system.masses.max()))
     for _, _, top_in, low_new, velocity in added:
         assert low_new >= top_in                                          # above every grain in
         assert velocity == (0.0, 0.0, -v_cap)

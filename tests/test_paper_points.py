@@ -1,5 +1,5 @@
 """The paper's ten simulations at its scale: the crossing-rate rule for the start-up transient,
-the campaign config and its run table (silodem.campaign.paper_points_table), the workflow
+the campaign config and its run table (siloflow.studies.paper_points_table), the workflow
 target on a tiny config end to end, and the shipped reduction (reference/paper_points/)."""
 import copy
 import math
@@ -11,8 +11,9 @@ import xarray as xr
 import yaml
 
 from conftest import ROOT, copy_checkout, planned_jobs, snakemake
-from silodem.campaign import list_schedule, paper_points_priorities, paper_points_table
-from silodem.silo import steady_window_start
+from siloflow.schedule import list_schedule
+from siloflow.studies import paper_points_priorities, paper_points_table
+from silodem.discharge import steady_window_start
 from silodem.spec import DEFAULTS, SpecError, load_spec
 
 CONFIG = yaml.safe_load((ROOT / "config/paper_points.yaml").read_text())
@@ -76,11 +77,11 @@ def test_fill_inserts_looser_where_random_addition_jams(monkeypatch):
     (case A, chi_f = 0.75 at the paper's scale: 98.4 % placed), the fill inserts at 5 % lower
     fractions until it can, and records the one used; a spec whose grains place at once keeps
     its own value."""
-    from silodem import silo
+    from silodem import filling
 
     spec = load_spec({"case": "A", "chi_f": 0.5, "silo_radius": 0.008, "fill_height": 0.012,
                       "orifice_radius": 0.004})
-    real, tops = silo.random_fill, []
+    real, tops = filling.random_fill, []
 
     def jams_twice(radii, rs, z_top, rng, **kw):
         tops.append(z_top)
@@ -88,12 +89,12 @@ def test_fill_inserts_looser_where_random_addition_jams(monkeypatch):
             raise RuntimeError("could place only ... (simulated jam)")
         return real(radii, rs, z_top, rng, **kw)
 
-    monkeypatch.setattr(silo, "random_fill", jams_twice)
-    fill = silo.make_fill(spec)
+    monkeypatch.setattr(filling, "random_fill", jams_twice)
+    fill = filling.make_fill(spec)
     assert fill.insert_packing_fraction == pytest.approx(0.3 * 0.95**2)
     assert tops[1] / tops[0] == pytest.approx(1 / 0.95, rel=0.01) and tops[2] > tops[1]
-    monkeypatch.setattr(silo, "random_fill", real)
-    assert silo.make_fill(spec).insert_packing_fraction == 0.3
+    monkeypatch.setattr(filling, "random_fill", real)
+    assert filling.make_fill(spec).insert_packing_fraction == 0.3
 
 
 def test_config_holds_the_paper_s_ten_simulations():
@@ -187,7 +188,7 @@ def test_priorities_put_the_longest_chains_first():
 
 
 def test_list_schedule_runs_the_ready_job_of_highest_priority():
-    """silodem.campaign.list_schedule (benchmarks/paper_points_schedule.py): on one core the
+    """siloflow.schedule.list_schedule (benchmarks/paper_points_schedule.py): on one core the
     makespan is the sum of the costs; on two, a free core takes the ready job of highest
     priority, so the same three jobs end after 10 s in one order and 15 s in the other; a
     discharge waits for its fill while a lower-priority job uses the other core; bad jobs and

@@ -8,11 +8,17 @@ import pandas as pd
 import pytest
 
 from siloflow import reference
-from siloflow.checks import PAPER_SEP, check_reference
+from siloflow import checks
+from siloflow.checks import PAPER_SEP
 
 SEEDS = (1, 2, 3, 4, 5)
 RUNS = [("A", 0.0, 0.0065), ("A", 0.5, 0.0065), ("A", 1.0, 0.0085), ("B", 0.16, 0.075)]
 
+
+
+def reference_lines(*args):
+    """The report lines of siloflow.checks.check_reference(*args)."""
+    return [c.line() for c in checks.check_reference(*args)]
 
 def _per_run(scale=1.0, seeds=SEEDS, case_scale=None):
     """Runs with W = W0 (1 + 0.004 z), z fixed per (run, seed); ``scale`` multiplies every W,
@@ -47,7 +53,7 @@ def test_reference_tables_are_the_seed_means_and_spreads():
     assert (c["name"], c["mean"], c["n_seeds"], c["published"]) == ("phi_inf", pytest.approx(0.41), 5, 0.638)
     assert c["sd"] == pytest.approx(0.004 * math.sqrt(2.5))
     assert ref["mean_ratio"].case.tolist() == ["A", "B", "all"] and (ref["mean_ratio"]["mean"].abs() < 1e-12).all()
-    lo, hi = reference.band(1.0, 0.1, 4, 4)
+    lo, hi = checks.band(1.0, 0.1, 4, 4)
     assert (lo, hi) == (pytest.approx(1 - 0.4 * math.sqrt(1.25)), pytest.approx(1 + 0.4 * math.sqrt(1.25)))
     with pytest.raises(ValueError, match="run case A chi_f = 0 R = 0.0065 m: steady in 2 seeds"):
         reference.flow_rate_reference(_per_run(seeds=(1, 2)))
@@ -61,21 +67,21 @@ def test_every_seed_passes_and_a_shift_fails_naming_what_moved():
     ref = _reference()
     constants = {"phi_inf": {"value": 0.41, "error": 0.01}}
     for s in SEEDS:
-        lines = check_reference(constants, _per_run(seeds=(s,)), ref, 4.0)
+        lines = reference_lines(constants, _per_run(seeds=(s,)), ref, 4.0)
         assert all(ln.startswith("PASS") for ln in lines), lines
     assert lines[0].endswith(PAPER_SEP + "0.638") and "(seeds 0.41 +- 0.0063 SD, n = 5)" in lines[0]
-    shifted = check_reference(constants, _per_run(1.05, seeds=(1,)), ref, 4.0)
+    shifted = reference_lines(constants, _per_run(1.05, seeds=(1,)), ref, 4.0)
     failed = [ln for ln in shifted if ln.startswith("FAIL")]
     assert len(failed) == len(RUNS) + 3, shifted
     assert any(ln.startswith("FAIL W of case A chi_f = 0.5 R = 0.0065 m seed 1") for ln in failed)
     assert any(ln.startswith("FAIL mean W / reference - 1 over the 3 runs of case A = +5.") for ln in failed)
-    only_b = check_reference(constants, _per_run(seeds=(1,), case_scale={"B": 1.05}), ref, 4.0)
+    only_b = reference_lines(constants, _per_run(seeds=(1,), case_scale={"B": 1.05}), ref, 4.0)
     assert [ln.split(" = ")[0] for ln in only_b if ln.startswith("FAIL")] == [
         "FAIL W of case B chi_f", "FAIL mean W / reference - 1 over the 1 runs of case B",
         "FAIL mean W / reference - 1 over the 4 runs of all cases"], only_b
-    moved = check_reference({"phi_inf": {"value": 0.45, "error": 0.01}}, _per_run(seeds=(1,)), ref, 4.0)
+    moved = reference_lines({"phi_inf": {"value": 0.45, "error": 0.01}}, _per_run(seeds=(1,)), ref, 4.0)
     assert moved[0].startswith("FAIL phi_inf = 0.45 +- 0.01, band [")
-    missing = check_reference(constants, _per_run(seeds=(1,)).iloc[1:], ref, 4.0)
+    missing = reference_lines(constants, _per_run(seeds=(1,)).iloc[1:], ref, 4.0)
     assert missing[1].startswith("FAIL W of case A chi_f = 0 R = 0.0065 m = nan") and "(run missing)" in missing[1]
 
 

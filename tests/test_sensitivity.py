@@ -1,4 +1,4 @@
-"""The sensitivity study: its run table (silodem.campaign.sensitivity_table), the workflow
+"""The sensitivity study: its run table (siloflow.studies.sensitivity_table), the workflow
 target on a tiny config end to end, and the per-level analysis (siloflow.sensitivity)."""
 import copy
 import json
@@ -10,7 +10,7 @@ import xarray as xr
 import yaml
 
 from conftest import ROOT, copy_checkout, planned_jobs, plotted_points, snakemake
-from silodem.campaign import sensitivity_table
+from siloflow.studies import sensitivity_table
 from silodem.spec import load_spec
 from silodem.summary import flow_rate
 
@@ -78,7 +78,7 @@ def test_tiny_study_end_to_end(tmp_path):
     relative change is the inverse-variance seed mean of W from its run files over the base's,
     minus 1, and the figure draws it; the drained level drained, every other reinserted; the
     CSV carries provenance; rebuilding the table does not rerun a simulation."""
-    from siloflow import figures
+    from siloflow import sensitivity_figure
     work = copy_checkout(tmp_path)
     cmd = ("--cores", "2", "sensitivity", "--config", "sensitivity_config=config/sensitivity_ci.yaml")
     res = snakemake(*cmd, cwd=work, timeout=1500)
@@ -104,7 +104,7 @@ def test_tiny_study_end_to_end(tmp_path):
     assert set(ds.status.values.ravel()) <= {"completed", "drained"}
     omega = w / (2400.0 * math.pi * math.sqrt(9.81) * 0.005**2.5)
     np.testing.assert_allclose(ds.omega_phi_c_run.values, omega, rtol=1e-12)
-    fig = figures.sensitivity(tmp_path / "s.pdf", ds)
+    fig = sensitivity_figure.sensitivity(tmp_path / "s.pdf", ds)
     (ax,) = [a for a in fig.axes if a.get_title().startswith("W")]
     assert np.allclose(np.sort(plotted_points(ax)[:, 0]), np.sort(100 * (mean[1:] / mean[0] - 1)))
     csv = (out / "sensitivity.csv").read_text()
@@ -120,7 +120,7 @@ def test_shipped_reference_results_match_the_study_and_draw(tmp_path):
     """reference/sensitivity/: every level of config/sensitivity.yaml with both seeds, each
     run's git revision recorded, W per level the mean of its runs, and the figure builds
     from the shipped dataset."""
-    from siloflow import figures
+    from siloflow import sensitivity_figure
     ref = ROOT / "reference/sensitivity"
     study = yaml.safe_load((ROOT / "config/sensitivity.yaml").read_text())
     with xr.open_dataset(ref / "sensitivity.nc") as ds:
@@ -133,7 +133,7 @@ def test_shipped_reference_results_match_the_study_and_draw(tmp_path):
     w = ds.W_run.values
     assert np.all((ds.W.values >= w.min(axis=1) - 1e-12) & (ds.W.values <= w.max(axis=1) + 1e-12))
     assert (ref / "sensitivity.csv").read_text().startswith("# silodem_version")
-    fig = figures.sensitivity(tmp_path / "s.pdf", ds)
+    fig = sensitivity_figure.sensitivity(tmp_path / "s.pdf", ds)
     (ax,) = [a for a in fig.axes if a.get_title().startswith("W")]
     finite = np.isfinite(ds.W_rel.values[1:])
     assert np.allclose(np.sort(plotted_points(ax)[:, 0]), np.sort(100 * ds.W_rel.values[1:][finite]))

@@ -12,7 +12,9 @@ from scipy.spatial import cKDTree
 
 from silodem import ContactParams, Cylinder, OrificePlate, System
 from silodem.insertion import random_fill
-from silodem.silo import COARSE, FINE, Discharge, Fill, fill_speed_cap, slab_probe, surface_height
+from silodem.discharge import Discharge
+from silodem.filling import Fill, fill_speed_cap
+from silodem.silo import COARSE, FINE, slab_probe, surface_height
 from silodem.spec import load_spec
 
 

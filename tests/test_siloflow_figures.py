@@ -16,7 +16,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from conftest import panel, plotted_points, same_points  # noqa: E402
 from silodem.presets import CASES  # noqa: E402
-from siloflow import figures, models  # noqa: E402
+from siloflow import figures, models, plotting  # noqa: E402
 from siloflow.constants import fit_all  # noqa: E402
 from siloflow.models import G  # noqa: E402
 
@@ -92,13 +92,13 @@ def test_figure_written(name, drawn):
 
 
 def test_chi_styles_consistent():
-    a, b = figures.chi_style(0.5), figures.chi_style(0.5000000001)
+    a, b = plotting.chi_style(0.5), plotting.chi_style(0.5000000001)
     assert a == b
     known = [0.0, 0.02, 0.06, 0.16, 0.25, 0.5, 0.75, 1.0]
-    styles = [figures.chi_style(c) for c in known]
+    styles = [plotting.chi_style(c) for c in known]
     assert len({s["color"] for s in styles}) == len(known)
     assert len({s["marker"] for s in styles}) == len(known)
-    assert figures.chi_style(0.33)["marker"]                  # unknown chi_f still gets a style
+    assert plotting.chi_style(0.33)["marker"]                  # unknown chi_f still gets a style
 
 
 def test_missing_constants_and_fits(data, tmp_path):

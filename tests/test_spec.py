@@ -87,7 +87,7 @@ def test_spec_file_is_read_with_the_safe_loader(tmp_path):
 def test_campaign_case_run_keys_merge_over_shared_ones():
     """A case's own ``run`` keys override the shared ones key by key (nested), and the fill
     spec of that case uses them too; the shared mapping is left untouched."""
-    from silodem.campaign import fill_spec, run_spec
+    from siloflow.campaign import fill_spec, run_spec
     shared = {"discharge": {"transient_time": 0.05, "steady_crossings": 1000, "max_time": 0.6}}
     case = {"silo_radius": 0.25, "fill_height": 0.2, "orifice_radius": [0.05, 0.1],
             "run": {"discharge": {"transient_time": 0.15, "max_time": 3.0}}}

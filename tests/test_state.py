@@ -9,7 +9,8 @@ import pytest
 from conftest import assert_same_fill
 from silodem import state
 from silodem.checkpoint import StateFileError, load_state, save_state
-from silodem.silo import Discharge, make_fill
+from silodem.discharge import Discharge
+from silodem.filling import make_fill
 from silodem.spec import load_spec
 
 SMALL = {"case": "A", "chi_f": 0.5, "n_particles": 300, "orifice_radius": 5.0e-3, "silo_radius": 10.0e-3,
@@ -127,7 +128,7 @@ def test_version_kind_and_spec_are_checked_on_load(spec, fill_file, tmp_path):
     with open(newer, "wb") as f:
         np.savez(f, **arrays)
     with pytest.raises(StateFileError, match=f"state format version {state.VERSION + 1}; this silodem reads "
-                                             f"version {state.VERSION}"):
+                                             f"versions 1 to {state.VERSION}"):
         load_state(newer, "fill")
     with pytest.raises(StateFileError, match="is a silodem fill file, not a checkpoint file"):
         load_state(fill_file, "checkpoint")
@@ -182,7 +183,7 @@ def test_shared_reference_is_refused(spec, fill_file):
 def test_pour_resumed_from_a_saved_state_makes_the_same_fill(tmp_path):
     """A layered fill (3 layers) saved mid-pour and resumed in a fresh object ends with the
     same settled fill, bit for bit (apart from the wall time), as the one poured through."""
-    from silodem.silo import Pour
+    from silodem.filling import Pour
 
     spec = load_spec({**SMALL, "fill": {"layers": 3}})
     pour = Pour(spec)
@@ -201,11 +202,12 @@ def test_pour_resumed_from_a_saved_state_makes_the_same_fill(tmp_path):
         load_state(path, "fill")
 
 
-def test_fill_saved_with_wall_springs_per_grain_is_upgraded_on_load(spec, fill_file, tmp_path):
-    """A fill or checkpoint written before the wall springs were kept per listed slot holds
-    them per slot and grain, (S, 3, N), and the overlaps (S, N): loading it gives the same
-    springs and overlaps in the listed slots, and the discharge goes on as from the new file,
-    bit for bit."""
+def test_version_1_fill_with_wall_springs_per_grain_is_upgraded_on_load(spec, fill_file, tmp_path):
+    """A version 1 fill or checkpoint written before the wall springs were kept per listed
+    slot holds them per slot and grain, (S, 3, N), and the overlaps (S, N): loading it gives
+    the same springs and overlaps in the listed slots, and the discharge goes on as from the
+    new file, bit for bit; a version 1 fill without the insertion packing fraction gets None
+    (the spec's value); the same layout stated as the current version is not upgraded."""
     fill = load_state(fill_file, "fill", spec.fill_digest())
     sim = fill.system
     assert np.count_nonzero(sim._wsp) > 10           # grains resting on the floor and the wall
@@ -217,9 +219,15 @@ def test_fill_saved_with_wall_springs_per_grain_is_upgraded_on_load(spec, fill_f
     old = load_state(fill_file, "fill", spec.fill_digest())
     old.system._whist, old.system._wdel = whist, wdel
     del old.system._wsp
+    del old.insert_packing_fraction
     path = tmp_path / "old.fill"
-    save_state(path, "fill", spec.fill_digest(), old)
+    with open(path, "wb") as f:
+        state.dump(f, "fill", spec.fill_digest(), old, version=1)
     back = load_state(path, "fill", spec.fill_digest())
+    assert back.insert_packing_fraction is None and "_whist" not in vars(back.system)
+    current = tmp_path / "current.fill"
+    save_state(current, "fill", spec.fill_digest(), old)
+    assert "_whist" in vars(load_state(current, "fill", spec.fill_digest()).system)
     for key, value in sim.wall_contacts().items():
         np.testing.assert_array_equal(back.system.wall_contacts()[key], value, err_msg=key)
     a, b = Discharge(spec, fill), Discharge(spec, back)
@@ -227,3 +235,19 @@ def test_fill_saved_with_wall_springs_per_grain_is_upgraded_on_load(spec, fill_f
         a.run_chunk()
         b.run_chunk()
     np.testing.assert_array_equal(a.sim.positions, b.sim.positions)
+
+
+def test_version_1_checkpoint_without_later_counters_resumes(spec, fill_file, tmp_path):
+    """A version 1 discharge checkpoint written before the crossings through the plate and the
+    fill's insertion packing fraction were recorded resumes with 0 and NaN for them."""
+    import math
+    run = Discharge(spec, load_state(fill_file, "fill", spec.fill_digest()))
+    run.run_chunk()
+    del run.crossings_outside_orifice, run.fill_insert_packing_fraction
+    path = tmp_path / "old.checkpoint"
+    with open(path, "wb") as f:
+        state.dump(f, "checkpoint", spec.digest(), {"run": run}, version=1)
+    back = load_state(path, "checkpoint", spec.digest())["run"]
+    assert back.crossings_outside_orifice == 0 and math.isnan(back.fill_insert_packing_fraction)
+    back.run_chunk()
+    assert back.steps_run > run.steps_run

@@ -13,25 +13,68 @@ RULES = ("fill", "simulate", "aggregate", "fit", "contact_properties",
          "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8")
 
 
+def check_lines(*args):
+    """The report lines of siloflow.checks.check_constants(*args)."""
+    from siloflow.checks import check_constants
+    return [c.line() for c in check_constants(*args)]
+
+
 @pytest.mark.parametrize("config", ["config/config.yaml", "config/ci.yaml", "config/paper.yaml"])
+
 def test_dry_run_plans_every_rule(config, tmp_path):
     """The DAG of a fresh copy holds fills, simulations (one per run of the config), datasets,
     fits and every figure."""
     import yaml
-    from silodem.campaign import run_table
+    from siloflow.campaign import run_table
     work = copy_checkout(tmp_path)
     jobs = planned_jobs(work, "--configfile", config)
     assert all(jobs.get(rule, 0) >= 1 for rule in RULES), jobs
-    merged = yaml.safe_load((ROOT / "config/config.yaml").read_text())
-    merged.update(yaml.safe_load((ROOT / config).read_text()))
-    assert jobs["simulate"] == len(run_table(merged))
+    layered = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    layered.update(yaml.safe_load((ROOT / config).read_text()))     # a --configfile's blocks replace
+    assert jobs["simulate"] == len(run_table(layered))
+
+
+def test_a_configfile_replaces_the_blocks_it_names(tmp_path):
+    """A --configfile with only case A in its campaign plans case A's runs alone (Snakemake's
+    own merge kept the default's case B); a block it does not name keeps the default's; a
+    second --configfile and --config merge key by key, last."""
+    import yaml
+    from siloflow.configs import layered_config
+    default = {"campaign": {"A": {"chi_f": [0.0]}, "B": {"chi_f": [1.0]}}, "run": {"seed": 1, "dt_fraction": 0.1},
+               "seeds": [1]}
+    out = layered_config(default, [{"campaign": {"A": {"chi_f": [0.5]}}, "run": {"dt_fraction": 0.05}},
+                                   {"seeds": [2, 3], "run": {"seed": 4}}], {"run": {"chunk_steps": 100}})
+    assert out == {"campaign": {"A": {"chi_f": [0.5]}}, "run": {"dt_fraction": 0.05, "seed": 4, "chunk_steps": 100},
+                   "seeds": [2, 3]}
+    assert default["campaign"]["B"] == {"chi_f": [1.0]}                       # the default is not changed
+    work = copy_checkout(tmp_path)
+    only_a = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
+    del only_a["campaign"]["B"]
+    (work / "only_a.yaml").write_text(yaml.safe_dump(only_a))
+    jobs = planned_jobs(work, "results/constants/constants.json", "--configfile", "only_a.yaml")
+    n_a = len(only_a["campaign"]["A"]["chi_f"]) * len(only_a["campaign"]["A"]["orifice_radius"])
+    assert jobs["simulate"] == n_a and jobs["aggregate"] == 1, jobs
+
+
+@pytest.mark.parametrize("study, key", [("sensitivity", "sensitivity_config"), ("paper_points", "paper_points_config")])
+def test_a_broken_study_config_fails_its_own_targets_only(study, key, tmp_path):
+    """A study config that does not validate leaves the default target planned as before; its
+    own target fails with the file and the offending key named."""
+    work = copy_checkout(tmp_path)
+    (work / "broken.yaml").write_text("seeds: [1]\ncolour: red\n")
+    jobs = planned_jobs(work, "--config", f"{key}=broken.yaml")
+    assert jobs["simulate"] >= 1 and not {f"{study}_fill", f"{study}_run"} & set(jobs), jobs
+    res = snakemake("-n", "--cores", "1", study, "--config", f"{key}=broken.yaml", cwd=work, timeout=300)
+    assert res.returncode != 0
+    out = res.stdout + res.stderr
+    assert "config broken.yaml cannot be used" in out and "colour" in out, out[-3000:]
 
 
 def test_default_campaign_covers_the_papers_sweep():
     """config/config.yaml: both cases, the paper's five chi_f each, R' = R / r_e spanning at
     least 4 to 12, and every run a valid silodem spec."""
     import yaml
-    from silodem.campaign import run_spec, run_table
+    from siloflow.campaign import run_spec, run_table
     from silodem.spec import load_spec
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     assert set(config["campaign"]) == {"A", "B"}
@@ -66,11 +109,10 @@ def test_checker_fails_on_a_wrong_constant():
     """The constants checker names the constant, its value and its band when out of band,
     and checks the qualitative claims (W rising with chi_f)."""
     import pandas as pd
-    from siloflow.checks import check_constants
     constants = {"phi_inf": {"value": 0.9, "error": 0.01, "published": 0.638}, "alpha": {"value": 8.0, "error": 1.0}}
     per_run = pd.DataFrame({"case": ["A"] * 2, "R": [0.01] * 2, "chi_f": [0.0, 1.0],
                             "W": [0.05, 0.03], "W_err": [0.001, 0.001]})
-    lines = check_constants(constants, per_run, {}, {"phi_inf": [0.3, 0.75], "alpha": [3, 14], "nu": [1, 10]},
+    lines = check_lines(constants, per_run, {}, {"phi_inf": [0.3, 0.75], "alpha": [3, 14], "nu": [1, 10]},
                             {"w_increases_with_chi_f": True})
     # the paper's value in its own last column, reported, not checked; '-' where it gives none
     assert "FAIL phi_inf = 0.9 +- 0.01, band [0.3, 0.75] | paper: 0.638" in lines
@@ -85,10 +127,9 @@ def test_claims_without_data_fail():
     NaN flow rates), no dataset of a listed case, no annulus with enough crossings inside
     r = R - r_c."""
     import pandas as pd
-    from siloflow.checks import check_constants
     claims = {"w_increases_with_chi_f": True, "fine_fraction_max_pull": 4.0, "fine_fraction_cases": ["A"]}
     empty = pd.DataFrame(columns=["case", "R", "chi_f", "W", "W_err"])
-    lines = check_constants({}, empty, {}, {}, claims)
+    lines = check_lines({}, empty, {}, {}, claims)
     assert len(lines) == 2 and all(ln.startswith("FAIL") for ln in lines), lines
     assert "not checked" in lines[0] and "no annulus" in lines[1] and "case(s) A" in lines[1]
     one_chi = pd.DataFrame({"case": ["A", "A"], "R": [0.01, 0.02], "chi_f": [0.5, 0.5],
@@ -96,10 +137,10 @@ def test_claims_without_data_fail():
     nan_w = pd.DataFrame({"case": ["A"] * 2, "R": [0.01] * 2, "chi_f": [0.0, 1.0],
                           "W": [0.05, float("nan")], "W_err": [0.001, float("nan")]})
     for per_run in (one_chi, nan_w):
-        (line,) = check_constants({}, per_run, {}, {}, {"w_increases_with_chi_f": True})
+        (line,) = check_lines({}, per_run, {}, {}, {"w_increases_with_chi_f": True})
         assert line.startswith("FAIL W increases with chi_f: not checked"), line
     sparse = _fine_fraction_dataset([], n=19)          # below the 20 crossings an annulus needs
-    (line,) = check_constants({}, empty, {"A": sparse}, {}, {"fine_fraction_max_pull": 4.0})
+    (line,) = check_lines({}, empty, {"A": sparse}, {}, {"fine_fraction_max_pull": 4.0})
     assert line.startswith("FAIL fine fraction") and "no annulus" in line, line
 
 
@@ -293,14 +334,13 @@ def test_fine_fraction_claim_ignores_the_rim_band_only():
     """The no-segregation claim passes with fines in excess only within r_c of the rim (where
     coarse centres cannot cross), fails with an excess inside, and skips unlisted cases."""
     import pandas as pd
-    from siloflow.checks import check_constants
     claims = {"fine_fraction_max_pull": 4.0, "fine_fraction_cases": ["A"]}
     empty = pd.DataFrame(columns=["case", "R", "chi_f", "W", "W_err"])
-    rim = check_constants({}, empty, {"A": _fine_fraction_dataset([7, 8])}, {}, claims)
+    rim = check_lines({}, empty, {"A": _fine_fraction_dataset([7, 8])}, {}, claims)
     assert rim[0].startswith("PASS fine fraction") and "A rim 13.4" in rim[0], rim
-    inner = check_constants({}, empty, {"A": _fine_fraction_dataset([3])}, {}, claims)
+    inner = check_lines({}, empty, {"A": _fine_fraction_dataset([3])}, {}, claims)
     assert inner[0].startswith("FAIL fine fraction") and "13.42 sigma" in inner[0], inner
-    other = check_constants({}, empty, {"A": _fine_fraction_dataset([]),
+    other = check_lines({}, empty, {"A": _fine_fraction_dataset([]),
                                         "B": _fine_fraction_dataset([3], r_f=5e-3, r_c=12.5e-3, R=0.075)},
                             {}, claims)
     assert other[0].startswith("PASS fine fraction") and "B inside 13.4" in other[0], other
@@ -332,16 +372,16 @@ def test_exact_run_names_never_collide():
     (they shared one and a run was silently dropped), and the path gives back the exact value;
     the shipped configs keep their paths."""
     import yaml
-    from silodem.campaign import fmt, run_table
+    from siloflow.campaign import path_number, run_table
     config = {"campaign": {"A": {"chi_f": [0.5, 0.50000001], "orifice_radius": [0.0123456, 0.01234561]}},
               "seeds": [1]}
     table = run_table(config)
     assert len({(r["chi"], r["R"]) for r in table}) == 4
     assert {float(r["R"]) for r in table} == {0.0123456, 0.01234561}
-    assert fmt(1.0) == "1" and fmt(0.0875) == "0.0875" and fmt(1e-5) == "1e-05"
+    assert path_number(1.0) == "1" and path_number(0.0875) == "0.0875" and path_number(1e-5) == "1e-05"
     for name in ("config", "ci", "paper"):
         for case in yaml.safe_load((ROOT / f"config/{name}.yaml").read_text())["campaign"].values():
-            assert all(fmt(x) == f"{x:g}" for x in case["chi_f"] + case["orifice_radius"])
+            assert all(path_number(x) == f"{x:g}" for x in case["chi_f"] + case["orifice_radius"])
 
 
 @pytest.mark.slow

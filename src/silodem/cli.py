@@ -6,11 +6,9 @@ and an exit code listed in ``EPILOG``, never in a traceback.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import pathlib
 import sys
-import traceback
 
 from .spec import load_spec
 
@@ -83,25 +81,6 @@ def describe(exc: BaseException) -> tuple[str, int | None]:
     if isinstance(exc, (OSError, ValueError)):
         return f"silodem: error: {exc}", 2
     return "", None
-
-
-@contextlib.contextmanager
-def logged(path):
-    """Context for a workflow job: yields its log file (new), with stderr sent there
-    too; an error lands in it as the CLI's one line (a traceback if unexpected) and is raised
-    again, so the job fails with its cause in its log."""
-    with open(path, "w") as log:
-        old, sys.stderr = sys.stderr, log
-        try:
-            yield log
-        except BaseException as exc:
-            text, _ = describe(exc)
-            if isinstance(exc, SystemExit):
-                text = str(exc.code)
-            log.write((text or traceback.format_exc()).rstrip("\n") + "\n")
-            raise
-        finally:
-            sys.stderr = old
 
 
 def _command(args) -> None:

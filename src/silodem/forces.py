@@ -107,6 +107,9 @@ def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt,
     (rstart/rpair), then the contacts with the wall slots in its wall list (wstart/wslot; same
     law with the wall parameters ``wall_par``, lever arm r - delta), summed in that fixed order.
     wdel (Q,) receives the overlaps [m] of the listed slots, wsp (3, Q) their springs [m].
+    One loop over the particles does all of it (longer than 60 lines on purpose): each
+    particle's sum is formed in one fixed order by one thread, which keeps the result
+    bitwise independent of the thread count, and its data is read once per step.
     """
     kn, kt, gn, gt, mu, cap = wall_par[0], wall_par[1], wall_par[2], wall_par[3], wall_par[4], wall_par[5]
     for i in prange(pos.shape[1]):

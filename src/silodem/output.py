@@ -110,7 +110,7 @@ def build_dataset(run, spec, fill_wall_s: float) -> xr.Dataset:
 
 
 def _start_rule(d: dict) -> str:
-    """The rule that ended the start-up transient (silodem.silo doc), in words."""
+    """The rule that ended the start-up transient (silodem.discharge doc), in words."""
     if d["transient_rate_bin"] is not None:
         return f"crossing rate stopped rising (bins of {d['transient_rate_bin']:g} s)"
     if d["transient_time"] is not None:

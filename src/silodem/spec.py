@@ -60,9 +60,9 @@ DEFAULTS = {
         "max_time": 10.0,                 # [s] simulated settling time before giving up
         "max_impact_overlap": 0.1,        # speed cap while filling: impact overlap / r_fine
         "protocol": "loose",              # 'loose', or 'dense': settle without friction, then
-                                          # restore it and settle again (silodem.silo doc)
+                                          # restore it and settle again (silodem.filling doc)
         "layers": 1,                      # poured in this many layers, each just above the
-                                          # grains already in (1: all at once; silodem.silo doc)
+                                          # grains already in (1: all at once; silodem.filling doc)
         "dt_fraction": None,              # dt / t_c while pouring and settling (None: the
                                           # run's dt_fraction); the discharge steps at dt_fraction
     },
@@ -70,7 +70,7 @@ DEFAULTS = {
         "transient_mass_fraction": 0.1,   # crossed mass (x silo contents) excluded as start-up
         "transient_time": None,           # [s] if set: the start-up lasts this long instead
         "transient_rate_bin": None,       # [s] if set: the start-up ends when the crossing rate
-                                          # stops rising, judged in bins this long (silodem.silo)
+                                          # stops rising, judged in bins this long (silodem.discharge)
         "transient_rate_min_crossings": 400,  # crossings the earlier interval of that test must
                                           # hold (400: its rate known to 5 %)
         "steady_crossings": 2000,         # stop after this many crossings in the steady window
@@ -106,7 +106,7 @@ CONTACT_READINGS = ("contact", "yade_series")
 FILL_PROTOCOLS = ("loose", "dense")
 MAX_POLYDISPERSITY = 0.2
 #: volume fraction [-] that sizes a fill: fill_height <-> n_particles, the compaction a poured
-#: layer is expected to undergo (silodem.silo)
+#: layer is expected to undergo (silodem.filling)
 SIZING_PACKING_FRACTION = 0.6
 
 
@@ -286,22 +286,107 @@ def number_fraction(chi_f: float, m_fine: float, m_coarse: float) -> float:
     return a / (a + b)
 
 
+#: The keys a case preset fills when the spec leaves them None (silodem.presets).
+PRESET_KEYS = ("density", "r_fine", "r_coarse", "orifice_radius")
+
+#: Range rules of the spec's numbers, checked in this order: dotted key, then the keywords of
+#: ``_number`` (default low=0, exclusive); ``optional``: None is allowed (the key is off).
+NUMBER_RULES = (
+    ("chi_f", dict(high=1, low_open=False)),
+    ("silo_radius", {}),
+    *((f"contact.{k}", dict(low_open=k == "kn")) for k in CONTACT_KEYS),
+    *((f"wall_contact.{k}", dict(low_open=k == "kn", optional=True)) for k in CONTACT_KEYS),
+    ("polydispersity", dict(low_open=False, high=MAX_POLYDISPERSITY)),
+    ("gravity", {}),
+    ("dt_fraction", {}),
+    ("fill.dt_fraction", dict(optional=True)),
+    ("seed", dict(low_open=False, integer=True)),
+    ("chunk_steps", dict(integer=True)),
+    ("fill.insert_packing_fraction", dict(high=0.45)),
+    ("fill.ke_threshold", {}),
+    ("fill.max_time", {}),
+    ("fill.max_impact_overlap", dict(high=1)),
+    ("fill.layers", dict(low=1, low_open=False, integer=True)),
+    ("discharge.transient_mass_fraction", dict(low_open=False)),
+    ("discharge.transient_time", dict(low_open=False, optional=True)),
+    ("discharge.transient_rate_min_crossings", dict(low=1, low_open=False, integer=True)),
+    ("discharge.transient_rate_bin", dict(optional=True)),
+    ("discharge.skin_fraction", dict(high=1, optional=True)),
+    ("discharge.steady_crossings", dict(integer=True)),
+    ("discharge.max_time", {}),
+    ("discharge.clog_time", {}),
+    ("discharge.unclog_speed", {}),
+    ("discharge.max_clogs", dict(integer=True)),
+    ("discharge.drain_min_height", dict(low_open=False)),
+    ("discharge.reinsert_depth", {}),
+    ("probes.interval", {}),
+    ("checks.max_overlap_fraction", dict(high=1)),
+    ("checkpoint.interval_wall_s", {}),
+    ("output.snapshot_interval", dict(optional=True)),
+)
+
+#: Choices among named values: dotted key, allowed values.
+CHOICE_RULES = (("contact_reading", CONTACT_READINGS), ("tangential_cap", TANGENTIAL_CAPS),
+                ("fill.protocol", FILL_PROTOCOLS))
+#: Switches that must be true or false.
+BOOLEAN_KEYS = ("discharge.unclog", "discharge.reinsertion")
+
+
+def _node(values: dict, key: str) -> tuple[dict, str]:
+    """(the mapping holding dotted ``key``, its last part)."""
+    *parents, leaf = key.split(".")
+    for part in parents:
+        values = values[part]
+    return values, leaf
+
+
 def _validate(v: dict) -> RunSpec:
+    """Fill the case's presets and the defaults that depend on other keys, check every rule
+    (NUMBER_RULES, CHOICE_RULES, BOOLEAN_KEYS, then the relations between keys) and derive
+    the grain counts, masses, contact times and time step.  Raises SpecError naming the key."""
     if v["case"] not in CASES:
         raise SpecError(f"'case' = {v['case']!r} is not a preset; allowed: {sorted(CASES)}")
-    preset = CASES[v["case"]]
-    for key, pkey in (("density", "density"), ("r_fine", "r_fine"), ("r_coarse", "r_coarse"),
-                      ("orifice_radius", "orifice_radius")):
+    for key in PRESET_KEYS:
         if v[key] is None:
-            v[key] = preset[pkey]
+            v[key] = CASES[v["case"]][key]
         _number(v, key, low=0)
-    if v["r_fine"] > v["r_coarse"]:
-        raise SpecError(f"'r_fine' = {v['r_fine']} must not exceed 'r_coarse' = {v['r_coarse']}")
-    _number(v, "chi_f", low=0, high=1, low_open=False)
-    R, rf, rc = v["orifice_radius"], v["r_fine"], v["r_coarse"]
+    _fill_dependent_defaults(v)
+    for key, rule in NUMBER_RULES:
+        rule = dict(rule)
+        node, leaf = _node(v, key)
+        if rule.pop("optional", False) and node[leaf] is None:
+            continue
+        _number(v, key, **{"low": 0, **rule})
+    for key, allowed in CHOICE_RULES:
+        node, leaf = _node(v, key)
+        _choice(node, leaf, allowed, key[:-len(leaf)])
+    for key in BOOLEAN_KEYS:
+        node, leaf = _node(v, key)
+        if not isinstance(node[leaf], bool):
+            raise SpecError(f"'{key}' = {node[leaf]!r} must be true or false")
+    _check_relations(v)
+    derived, warnings = _derive(v)
+    return RunSpec(values=v, derived=derived, warnings=tuple(warnings))
+
+
+def _fill_dependent_defaults(v: dict) -> None:
+    """Defaults that follow from other keys: R_S = 2.5 R, the drain's stop height 2 R, the
+    reinsertion depth 5 r_c."""
+    R, rc = v["orifice_radius"], v["r_coarse"]
     if v["silo_radius"] is None:
         v["silo_radius"] = 2.5 * R
-    RS = _number(v, "silo_radius", low=0)
+    if v["discharge"]["drain_min_height"] is None:
+        v["discharge"]["drain_min_height"] = 2 * R
+    if v["discharge"]["reinsert_depth"] is None:
+        v["discharge"]["reinsert_depth"] = 5 * rc
+
+
+def _check_relations(v: dict) -> None:
+    """The rules that tie keys together: grain sizes, orifice and silo, the time steps' safe
+    limit, one rule for the transient's end, the probe slab."""
+    R, RS, rf, rc = v["orifice_radius"], v["silo_radius"], v["r_fine"], v["r_coarse"]
+    if rf > rc:
+        raise SpecError(f"'r_fine' = {rf} must not exceed 'r_coarse' = {rc}")
     if R >= RS:
         raise SpecError(f"'orifice_radius' = {R} m must be smaller than 'silo_radius' = {RS} m")
     if R <= rf:
@@ -309,54 +394,14 @@ def _validate(v: dict) -> RunSpec:
                         "an orifice narrower than the fine grains")
     if RS < 2 * rc:
         raise SpecError(f"'silo_radius' = {RS} m is too small for grains of radius {rc} m (needs >= {2 * rc})")
-    for section in ("contact", "wall_contact"):
-        for key in CONTACT_KEYS:
-            if section == "wall_contact" and v[section][key] is None:
-                continue
-            _number(v, f"{section}.{key}", low=0, low_open=key == "kn")
-    _choice(v, "contact_reading", CONTACT_READINGS)
-    _choice(v, "tangential_cap", TANGENTIAL_CAPS)
-    _choice(v["fill"], "protocol", FILL_PROTOCOLS, "fill.")
-    _number(v, "polydispersity", low=0, low_open=False, high=MAX_POLYDISPERSITY)
-    _number(v, "gravity", low=0)
-    for key in ["dt_fraction"] + (["fill.dt_fraction"] if v["fill"]["dt_fraction"] is not None else []):
-        if (f := _number(v, key, low=0)) > MAX_DT_FRACTION:
-            raise SpecError(f"'{key}' = {f} is above the safe limit {MAX_DT_FRACTION} "
+    for key in ("dt_fraction", "fill.dt_fraction"):
+        node, leaf = _node(v, key)
+        if node[leaf] is not None and node[leaf] > MAX_DT_FRACTION:
+            raise SpecError(f"'{key}' = {node[leaf]} is above the safe limit {MAX_DT_FRACTION} "
                             "(time step as a fraction of the shortest contact time)")
-    _number(v, "seed", low=0, low_open=False, integer=True)
-    _number(v, "chunk_steps", low=0, integer=True)
-    _number(v, "fill.insert_packing_fraction", low=0, high=0.45)
-    _number(v, "fill.ke_threshold", low=0)
-    _number(v, "fill.max_time", low=0)
-    _number(v, "fill.max_impact_overlap", low=0, high=1)
-    _number(v, "fill.layers", low=1, low_open=False, integer=True)
-    _number(v, "discharge.transient_mass_fraction", low=0, low_open=False)
-    if v["discharge"]["transient_time"] is not None:
-        _number(v, "discharge.transient_time", low=0, low_open=False)
-    _number(v, "discharge.transient_rate_min_crossings", low=1, low_open=False, integer=True)
-    if v["discharge"]["transient_rate_bin"] is not None:
-        _number(v, "discharge.transient_rate_bin", low=0)
-        if v["discharge"]["transient_time"] is not None:
-            raise SpecError("give only one of 'discharge.transient_time' and 'discharge.transient_rate_bin' "
-                            "(two rules for the end of the start-up transient)")
-    if v["discharge"]["skin_fraction"] is not None:
-        _number(v, "discharge.skin_fraction", low=0, high=1)
-    _number(v, "discharge.steady_crossings", low=0, integer=True)
-    _number(v, "discharge.max_time", low=0)
-    _number(v, "discharge.clog_time", low=0)
-    _number(v, "discharge.unclog_speed", low=0)
-    _number(v, "discharge.max_clogs", low=0, integer=True)
-    if not isinstance(v["discharge"]["unclog"], bool):
-        raise SpecError(f"'discharge.unclog' = {v['discharge']['unclog']!r} must be true or false")
-    if not isinstance(v["discharge"]["reinsertion"], bool):
-        raise SpecError(f"'discharge.reinsertion' = {v['discharge']['reinsertion']!r} must be true or false")
-    if v["discharge"]["drain_min_height"] is None:
-        v["discharge"]["drain_min_height"] = 2 * R
-    _number(v, "discharge.drain_min_height", low=0, low_open=False)
-    if v["discharge"]["reinsert_depth"] is None:
-        v["discharge"]["reinsert_depth"] = 5 * rc
-    _number(v, "discharge.reinsert_depth", low=0)
-    _number(v, "probes.interval", low=0)
+    if v["discharge"]["transient_rate_bin"] is not None and v["discharge"]["transient_time"] is not None:
+        raise SpecError("give only one of 'discharge.transient_time' and 'discharge.transient_rate_bin' "
+                        "(two rules for the end of the start-up transient)")
     slab = v["probes"]["slab"]
     if not (isinstance(slab, (list, tuple)) and len(slab) == 2
             and all(isinstance(s, (int, float)) and not isinstance(s, bool) for s in slab)
@@ -364,27 +409,30 @@ def _validate(v: dict) -> RunSpec:
         raise SpecError(f"'probes.slab' = {slab!r} must be [z_lo, z_hi] with 0 <= z_lo < z_hi <= 1 "
                         "(fractions of the settled fill height)")
     v["probes"]["slab"] = [float(s) for s in slab]
-    _number(v, "checks.max_overlap_fraction", low=0, high=1)
-    _number(v, "checkpoint.interval_wall_s", low=0)
-    if v["output"]["snapshot_interval"] is not None:
-        _number(v, "output.snapshot_interval", low=0)
 
-    rho = v["density"]
-    m_f, m_c = (4.0 / 3.0 * math.pi * r**3 * rho for r in (rf, rc))
-    chi = v["chi_f"]
-    n_f_frac = number_fraction(chi, m_f, m_c)
-    mean_volume = 4.0 / 3.0 * math.pi * (n_f_frac * rf**3 + (1 - n_f_frac) * rc**3)
-    area = math.pi * RS**2
+
+def _fill_size(v: dict, mean_volume: float) -> tuple[int, float]:
+    """(grain count, fill height [m]) from whichever of n_particles and fill_height the spec
+    gives, at SIZING_PACKING_FRACTION; grain volume ``mean_volume`` [m^3]."""
+    area = math.pi * v["silo_radius"] ** 2
     if v["n_particles"] is None and v["fill_height"] is None:
         raise SpecError("give either 'n_particles' or 'fill_height' (m): the spec sets neither")
     if v["n_particles"] is not None and v["fill_height"] is not None:
         raise SpecError("give only one of 'n_particles' and 'fill_height', not both")
     if v["n_particles"] is not None:
         n = _number(v, "n_particles", low=0, integer=True)
-        height = n * mean_volume / (SIZING_PACKING_FRACTION * area)
-    else:
-        height = _number(v, "fill_height", low=0)
-        n = max(1, int(round(SIZING_PACKING_FRACTION * area * height / mean_volume)))
+        return n, n * mean_volume / (SIZING_PACKING_FRACTION * area)
+    height = _number(v, "fill_height", low=0)
+    return max(1, int(round(SIZING_PACKING_FRACTION * area * height / mean_volume))), height
+
+
+def _derive(v: dict) -> tuple[dict, list]:
+    """(derived values, warnings) of checked spec values: grain counts and masses, the fill
+    height, r_e and R / r_e, the contact laws, contact times and the time step."""
+    R, RS, rf, rc, chi = v["orifice_radius"], v["silo_radius"], v["r_fine"], v["r_coarse"], v["chi_f"]
+    m_f, m_c = (4.0 / 3.0 * math.pi * r**3 * v["density"] for r in (rf, rc))
+    n_f_frac = number_fraction(chi, m_f, m_c)
+    n, height = _fill_size(v, 4.0 / 3.0 * math.pi * (n_f_frac * rf**3 + (1 - n_f_frac) * rc**3))
     if height < 4 * rc:
         raise SpecError(f"the fill of {n} grains is only {height:.4g} m high in a silo of radius {RS} m: "
                         f"needs at least 4 coarse radii ({4 * rc:.4g} m); raise n_particles or fill_height")
@@ -417,4 +465,4 @@ def _validate(v: dict) -> RunSpec:
         "contact_pair": asdict(contact), "contact_wall": asdict(wall),
         "total_mass_kg": n_fine * m_f + n_coarse * m_c,
     }
-    return RunSpec(values=v, derived=derived, warnings=tuple(warnings))
+    return derived, warnings

@@ -8,9 +8,11 @@ dicts with string keys, numpy arrays and scalars, numpy random Generators (their
 generator's state), the protocol classes in ``CLASSES`` (their ``vars()``, recursively) and
 the frozen dataclasses in ``DATACLASSES``.  Anything else, or one object reached twice (a
 shared reference the format would split), fails at save time naming its attribute path and
-type, so a new attribute of an unsupported type is caught by the tests, not dropped.  A class
-in ``CLASSES`` may define ``_restored()``, called once its vars are set, to upgrade the
-attributes of a file written by an older silodem.
+type, so a new attribute of an unsupported type is caught by the tests, not dropped.
+
+``VERSION`` is bumped whenever the saved layout of a class changes; a file of an older version
+in ``READABLE`` is upgraded on load by its classes' ``_upgrade(version)``, called once their
+vars are set.
 """
 from __future__ import annotations
 
@@ -22,11 +24,19 @@ import zipfile
 import numpy as np
 
 FORMAT = "silodem-state"
-VERSION = 1
+#: The layout this silodem writes.  1: a System's wall springs and overlaps per wall slot and
+#: grain (``_whist`` (S, 3, N), ``_wdel`` (S, N)) in files written before they were kept per
+#: listed slot; a Fill without ``insert_packing_fraction`` and a Discharge without
+#: ``crossings_outside_orifice`` and ``fill_insert_packing_fraction`` in files written before
+#: those were recorded.  2: every one of them as this silodem's classes hold it.
+VERSION = 2
+#: The versions this silodem reads (older ones upgraded on load).
+READABLE = (1, 2)
 HEADER = "HEADER"
 
 #: Classes saved as their vars() and restored without calling __init__ (module, name).
-CLASSES = {"System": "silodem.system", "Fill": "silodem.silo", "Discharge": "silodem.silo", "Pour": "silodem.silo"}
+CLASSES = {"System": "silodem.system", "Fill": "silodem.filling", "Discharge": "silodem.discharge",
+           "Pour": "silodem.filling"}
 #: Frozen dataclasses saved the same way (module, name).
 DATACLASSES = {"ContactParams": "silodem.params", "Plane": "silodem.walls", "Cylinder": "silodem.walls",
                "OrificePlate": "silodem.walls", "RunSpec": "silodem.spec"}
@@ -106,23 +116,23 @@ class _Encoder:
         return {kind: name, "vars": {k: self.encode(v, f"{path}.{k}") for k, v in vars(obj).items()}}
 
 
-def _decode(node, arrays):
+def _decode(node, arrays, version):
     if node is None or isinstance(node, (bool, int, float, str)):
         return node
     if "array" in node:
         a = arrays[node["array"]]
         return a[()] if node["scalar"] else a
     if "list" in node:
-        return [_decode(x, arrays) for x in node["list"]]
+        return [_decode(x, arrays, version) for x in node["list"]]
     if "tuple" in node:
-        return tuple(_decode(x, arrays) for x in node["tuple"])
+        return tuple(_decode(x, arrays, version) for x in node["tuple"])
     if "dict" in node:
-        return {k: _decode(v, arrays) for k, v in node["dict"].items()}
+        return {k: _decode(v, arrays, version) for k, v in node["dict"].items()}
     if "generator" in node:
         if node["generator"] not in BIT_GENERATORS:
             raise StateFormatError(f"unknown bit generator {node['generator']!r}")
         gen = np.random.Generator(getattr(np.random, node["generator"])())
-        gen.bit_generator.state = _decode(node["state"], arrays)
+        gen.bit_generator.state = _decode(node["state"], arrays, version)
         return gen
     for key, table in (("object", CLASSES), ("dataclass", DATACLASSES)):
         if key in node:
@@ -131,18 +141,19 @@ def _decode(node, arrays):
                 raise StateFormatError(f"unknown class {name!r}")
             cls = getattr(importlib.import_module(table[name]), name)
             obj = object.__new__(cls)
-            obj.__dict__.update({k: _decode(v, arrays) for k, v in node["vars"].items()})
-            if hasattr(obj, "_restored"):
-                obj._restored()          # the class's upgrade of a layout saved by an older silodem
+            obj.__dict__.update({k: _decode(v, arrays, version) for k, v in node["vars"].items()})
+            if version < VERSION and hasattr(cls, "_upgrade"):
+                obj._upgrade(version)
             return obj
     raise StateFormatError(f"unknown node {sorted(node)}")
 
 
-def dump(fileobj, kind: str, digest: str, obj) -> None:
-    """Write ``obj`` (the tree rooted at path ``state``) to the open binary file ``fileobj``."""
+def dump(fileobj, kind: str, digest: str, obj, version: int = VERSION) -> None:
+    """Write ``obj`` (the tree rooted at path ``state``) to the open binary file ``fileobj``;
+    ``version``: the format version the header states (an older one only to test upgrades)."""
     enc = _Encoder()
     tree = enc.encode(obj, "state")
-    header = json.dumps({"format": FORMAT, "version": VERSION, "kind": kind, "digest": digest, "tree": tree})
+    header = json.dumps({"format": FORMAT, "version": version, "kind": kind, "digest": digest, "tree": tree})
     arrays = {HEADER: np.frombuffer(header.encode(), dtype=np.uint8), **enc.arrays}
     np.savez(fileobj, allow_pickle=False, **arrays)
 
@@ -159,9 +170,9 @@ def load(path) -> tuple[dict, object]:
             header = json.loads(bytes(npz[HEADER]).decode())
             if not isinstance(header, dict) or header.get("format") != FORMAT:
                 raise StateFormatError("not a silodem state file (no header)")
-            if header.get("version") != VERSION:
+            if header.get("version") not in READABLE:
                 raise StateFormatError(f"state format version {header.get('version')!r}; this silodem "
-                                       f"reads version {VERSION}")
+                                       f"reads versions {READABLE[0]} to {READABLE[-1]}")
             arrays = {name: npz[name] for name in npz.files if name != HEADER}
     except StateFormatError:
         raise
@@ -172,7 +183,7 @@ def load(path) -> tuple[dict, object]:
         raise StateFormatError(f"not a complete silodem state file ({type(exc).__name__}: {exc})") from None
     try:
         tree = header.pop("tree")
-        return header, _decode(tree, arrays)
+        return header, _decode(tree, arrays, header["version"])
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise StateFormatError(f"not a complete silodem state file ({type(exc).__name__}: {exc})") from None
 

@@ -101,6 +101,25 @@ def _check_laws(contact, wall_contact):
             raise TypeError(f"{name} must be a silodem.ContactParams, got {type(law).__name__}")
 
 
+
+def _particle_arrays(positions, radii, densities, velocities, angular_velocities):
+    """Checked (N, 3) positions [m], velocities [m/s], angular velocities [rad/s] and (N,)
+    radii [m], densities [kg/m^3]; velocities default to rest."""
+    pos = np.array(positions, dtype=np.float64)
+    if pos.shape == (3,):
+        pos = pos[None, :]
+    if pos.ndim != 2 or pos.shape[1] != 3:
+        raise ValueError(f"positions must have shape (N, 3), got {pos.shape}")
+    n = pos.shape[0]
+    if n == 0:
+        raise ValueError("a System needs at least one particle (positions has shape (0, 3))")
+    pos = _vectors("positions", pos, n)
+    rad = _positive("radii", radii, n)
+    rho = _positive("densities", densities, n)
+    vel = _vectors("velocities", np.zeros((n, 3)) if velocities is None else velocities, n)
+    omg = _vectors("angular_velocities", np.zeros((n, 3)) if angular_velocities is None else angular_velocities, n)
+    return pos, vel, omg, rad, rho
+
 class System:
     """Spheres, walls, the contact law and the time step: one DEM simulation.
 
@@ -120,20 +139,7 @@ class System:
                  wall_contact: ContactParams | None = None,
                  dt=None, dt_fraction=0.02, skin=None, crossing_plane_z=None,
                  refeed_below=None, refeed_shift=0.0):
-        pos = np.array(positions, dtype=np.float64)
-        if pos.shape == (3,):
-            pos = pos[None, :]
-        if pos.ndim != 2 or pos.shape[1] != 3:
-            raise ValueError(f"positions must have shape (N, 3), got {pos.shape}")
-        n = pos.shape[0]
-        if n == 0:
-            raise ValueError("a System needs at least one particle (positions has shape (0, 3))")
-        pos = _vectors("positions", pos, n)
-        rad = _positive("radii", radii, n)
-        rho = _positive("densities", densities, n)
-        vel = _vectors("velocities", np.zeros((n, 3)) if velocities is None else velocities, n)
-        omg = _vectors("angular_velocities",
-                       np.zeros((n, 3)) if angular_velocities is None else angular_velocities, n)
+        pos, vel, omg, rad, rho = _particle_arrays(positions, radii, densities, velocities, angular_velocities)
         wall_contact = contact if wall_contact is None else wall_contact
         _check_laws(contact, wall_contact)
         g = np.array(gravity, dtype=np.float64)
@@ -154,7 +160,22 @@ class System:
         self.refeed_shift = float(refeed_shift)
         if not math.isfinite(self.refeed_shift):
             raise ValueError(f"refeed_shift={refeed_shift!r} must be finite")
+        self._allocate(pos, vel, omg, rad, mass)
+        self._rebuild(fresh=True)
+        self._evaluate_forces()
+        bad = np.flatnonzero(self._pdel > np.minimum(self._scal[RADIUS][self._pi], self._scal[RADIUS][self._pj]))
+        if bad.size:
+            p = bad[0]
+            raise ValueError(
+                f"particles {self._ids[self._pi[p]]} and {self._ids[self._pj[p]]} overlap by "
+                f"{self._pdel[p]:.3e} m, more than the smaller radius: not a valid start")
+        for wall in walls:
+            self.add_wall(wall)
 
+    def _allocate(self, pos, vel, omg, rad, mass) -> None:
+        """The engine's arrays for particles (N, 3) ``pos``, ``vel``, ``omg`` and (N,) ``rad``,
+        ``mass`` (stored per component, (3, N)), no walls yet, clocks at zero."""
+        n = pos.shape[0]
         self.time = 0.0
         self.steps = 0
         self.rebuilds = 0
@@ -177,16 +198,6 @@ class System:
         self._ev_i = np.empty(1024, dtype=np.int64)
         self._nev = 0
         self._nlist = None
-        self._rebuild(fresh=True)
-        self._evaluate_forces()
-        bad = np.flatnonzero(self._pdel > np.minimum(self._scal[RADIUS][self._pi], self._scal[RADIUS][self._pj]))
-        if bad.size:
-            p = bad[0]
-            raise ValueError(
-                f"particles {self._ids[self._pi[p]]} and {self._ids[self._pj[p]]} overlap by "
-                f"{self._pdel[p]:.3e} m, more than the smaller radius: not a valid start")
-        for wall in walls:
-            self.add_wall(wall)
 
     def set_contact(self, contact: ContactParams | None = None, wall_contact: ContactParams | None = None) -> None:
         """Replace the contact law of particle pairs and/or of walls (None: keep), for example
@@ -458,11 +469,11 @@ class System:
         """The column (internal index) of each listed wall slot (Q,)."""
         return np.repeat(np.arange(self.n_particles), np.diff(self._wstart))
 
-    def _restored(self) -> None:
-        """Called by silodem.state after loading: a System saved before the wall springs were
-        kept per listed slot (fills and checkpoints written until 2026-12-18 hold them per slot
-        and grain, (S, 3, N), the overlaps (S, N)) gets the same values in the listed slots."""
-        if "_whist" in vars(self):
+    def _upgrade(self, version: int) -> None:
+        """Called by silodem.state after loading a file of an older format ``version``: wall
+        springs saved per slot and grain, (S, 3, N), and overlaps (S, N) (version 1 files
+        written before they were kept per listed slot) go to the listed slots."""
+        if version == 1 and "_whist" in vars(self):
             particle = self._slot_particles()
             self._wsp = np.ascontiguousarray(self._whist[self._wslot, :, particle].T)
             self._wdel = np.ascontiguousarray(self._wdel[self._wslot, particle])

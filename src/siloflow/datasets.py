@@ -89,64 +89,16 @@ def summarize_run(path, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Datase
         run = run.load()
     a = run.attrs
     me = run_attrs(a, path)
-    R, rho, r_f = float(me["orifice_radius_m"]), float(me["density_kg_m3"]), float(me["r_fine_m"])
+    R, r_f = float(me["orifice_radius_m"]), float(me["r_fine_m"])
     chi_f, seed = float(me["chi_f"]), int(me["seed"])
-    t0, t1 = a["steady_start_s"], a["steady_end_s"]
-    t, direction = run.crossing_time.values, run.direction.values
-    steady = np.isfinite(t0) and t1 > t0 and a["steady_crossings"] >= 4 * blocks
-    data = {}
-    if steady:
-        sel = steady_selection(t, direction, t0, t1)
-        w, w_err, _ = flow_rate(t[sel], run.mass.values[sel], t0, t1, blocks)
-        values = {"W": (w, w_err), **_bulk(run, t0, t1, blocks)}
-    else:
-        values = {k: (np.nan, np.nan) for k in SCALARS}
-    for name, (units, long_name) in SCALARS.items():
-        data[name] = ((), values[name][0], _attrs(units, long_name))
-        data[name + "_err"] = ((), values[name][1], _attrs(units, "standard error of " + name))
-    data["r_e"] = ((), float(me["r_e_m"]), _attrs("m", "effective radius chi_f r_f + (1 - chi_f) r_c (Eq. 4)"))
-    data["R_prime"] = ((), R / float(me["r_e_m"]), _attrs("1", "reduced orifice radius R / r_e"))
-    data["rho"] = ((), rho, _attrs("kg m-3", "grain density"))
-    data["silo_radius"] = ((), float(me["silo_radius_m"]), _attrs("m", "silo radius R_S"))
-    for key in ("n_particles", "n_fine", "n_coarse"):
-        data[key] = ((), int(a[key]), _attrs("1", key.replace("_", " ")))
-    data["steady_crossings"] = ((), a["steady_crossings"], _attrs("1", "downward crossings in the steady window"))
-    data["clogged"] = ((), a["clogged"], _attrs("1", "1 if the run ended clogged"))
-
-    dr = dr_fraction * r_f
-    n_ann = int(np.ceil(R / dr - 1e-9))
-    prof = {k: np.full((len(SPECIES), n_ann), np.nan) for k in PROFILE_VARS}
-    errs = {k: np.full((len(SPECIES), n_ann), np.nan) for k in PROFILE_VARS}
-    counts = np.zeros((len(SPECIES), n_ann), dtype=np.int64)
-    centres = (np.arange(n_ann) + 0.5) * dr
-    if steady:
-        for s, name in enumerate(SPECIES):
-            p = radial_profiles(run.x.values, run.y.values, run.vz.values, run.mass.values, run.radius.values,
-                                rho, R, (t0, t1), dr, run.species.values, t=t, direction=direction,
-                                only_species=None if name == "all" else SPECIES.index(name) - 1, blocks=blocks)
-            for k in PROFILE_VARS:
-                prof[k][s], errs[k][s] = p[k], p[k + "_err"]
-            counts[s] = p["n"]
-            centres = p["r_center"]
-    for k, (units, long_name) in PROFILE_VARS.items():
-        data[k] = (("species", "annulus"), prof[k], _attrs(units, long_name))
-        data[k + "_err"] = (("species", "annulus"), errs[k], _attrs(units, "standard error of " + k))
-    data["n_crossings"] = (("species", "annulus"), counts, _attrs("1", "steady downward crossings per annulus"))
-    data["r_center"] = (("annulus",), centres, _attrs("m", "radius of the annulus centre (partial outer annulus: mid radius)"))
-    ff_centres = (np.arange(int(np.ceil(R / r_f - 1e-9))) + 0.5) * r_f
-    ff, ff_err = np.full(ff_centres.size, np.nan), np.full(ff_centres.size, np.nan)
-    ff_n = np.zeros(ff_centres.size, dtype=np.int64)
-    if steady:
-        sel = steady_selection(t, direction, t0, t1)
-        f = fine_fraction_profile(run.x.values[sel], run.y.values[sel], run.species.values[sel], R, r_f)
-        ff, ff_err, ff_centres, ff_n = f["fine_fraction"], f["fine_fraction_err"], f["r_center"], f["n"]
-    data["n_crossings_f"] = (("annulus_f",), ff_n, _attrs("1", "steady downward crossings per annulus of width r_f"))
-    data["fine_fraction"] = (("annulus_f",), ff, _attrs("1", "fine crossings / all crossings per annulus of width r_f"))
-    data["fine_fraction_err"] = (("annulus_f",), ff_err, _attrs("1", "binomial standard error of fine_fraction"))
-    data["r_center_f"] = (("annulus_f",), ff_centres, _attrs("m", "annulus centre for fine_fraction"))
+    steady = np.isfinite(a["steady_start_s"]) and a["steady_end_s"] > a["steady_start_s"] \
+        and a["steady_crossings"] >= 4 * blocks
+    data = _run_scalars(run, me, steady, blocks)
+    n_ann = _add_outlet_profiles(data, run, me, steady, dr_fraction * r_f, blocks)
+    n_ann_f = _add_fine_fraction(data, run, R, r_f, steady)
     data["fine_number_fraction"] = ((), float(me["fine_number_fraction"]), _attrs("1", "fine number fraction of the bulk"))
     ds = xr.Dataset(data, coords={"species": list(SPECIES), "annulus": np.arange(n_ann),
-                                  "annulus_f": np.arange(ff_centres.size)})
+                                  "annulus_f": np.arange(n_ann_f)})
     ds.coords["annulus"].attrs.update(_attrs("1", "annulus index from the axis (width dr_fraction x r_f)"))
     ds.coords["annulus_f"].attrs.update(_attrs("1", "annulus index from the axis (width r_f)"))
     ds = ds.expand_dims(chi_f=[chi_f], R=[R], seed=[seed])
@@ -158,6 +110,78 @@ def summarize_run(path, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Datase
                                   "results_version": int(a["results_version"]), "git_revision": a["git_revision"],
                                   "spec_yaml": a["spec_yaml"]})
     return ds
+
+
+def _run_scalars(run, me: dict, steady: bool, blocks: int) -> dict:
+    """The run's scalar variables (summarize_run): W, v_S, phi_B with errors (NaN without a
+    steady flow), r_e, R', rho, R_S, grain counts, steady crossings, clogged."""
+    a = run.attrs
+    R, t0, t1 = float(me["orifice_radius_m"]), a["steady_start_s"], a["steady_end_s"]
+    if steady:
+        t = run.crossing_time.values
+        sel = steady_selection(t, run.direction.values, t0, t1)
+        w, w_err, _ = flow_rate(t[sel], run.mass.values[sel], t0, t1, blocks)
+        values = {"W": (w, w_err), **_bulk(run, t0, t1, blocks)}
+    else:
+        values = {k: (np.nan, np.nan) for k in SCALARS}
+    data = {}
+    for name, (units, long_name) in SCALARS.items():
+        data[name] = ((), values[name][0], _attrs(units, long_name))
+        data[name + "_err"] = ((), values[name][1], _attrs(units, "standard error of " + name))
+    data["r_e"] = ((), float(me["r_e_m"]), _attrs("m", "effective radius chi_f r_f + (1 - chi_f) r_c (Eq. 4)"))
+    data["R_prime"] = ((), R / float(me["r_e_m"]), _attrs("1", "reduced orifice radius R / r_e"))
+    data["rho"] = ((), float(me["density_kg_m3"]), _attrs("kg m-3", "grain density"))
+    data["silo_radius"] = ((), float(me["silo_radius_m"]), _attrs("m", "silo radius R_S"))
+    for key in ("n_particles", "n_fine", "n_coarse"):
+        data[key] = ((), int(a[key]), _attrs("1", key.replace("_", " ")))
+    data["steady_crossings"] = ((), a["steady_crossings"], _attrs("1", "downward crossings in the steady window"))
+    data["clogged"] = ((), a["clogged"], _attrs("1", "1 if the run ended clogged"))
+    return data
+
+
+def _add_outlet_profiles(data: dict, run, me: dict, steady: bool, dr: float, blocks: int) -> int:
+    """Add the outlet profiles per species (annuli of width ``dr`` [m]) to ``data``; returns
+    the number of annuli."""
+    a, R, rho = run.attrs, float(me["orifice_radius_m"]), float(me["density_kg_m3"])
+    n_ann = int(np.ceil(R / dr - 1e-9))
+    prof = {k: np.full((len(SPECIES), n_ann), np.nan) for k in PROFILE_VARS}
+    errs = {k: np.full((len(SPECIES), n_ann), np.nan) for k in PROFILE_VARS}
+    counts = np.zeros((len(SPECIES), n_ann), dtype=np.int64)
+    centres = (np.arange(n_ann) + 0.5) * dr
+    if steady:
+        for s, name in enumerate(SPECIES):
+            p = radial_profiles(run.x.values, run.y.values, run.vz.values, run.mass.values, run.radius.values,
+                                rho, R, (a["steady_start_s"], a["steady_end_s"]), dr, run.species.values,
+                                t=run.crossing_time.values, direction=run.direction.values,
+                                only_species=None if name == "all" else SPECIES.index(name) - 1, blocks=blocks)
+            for k in PROFILE_VARS:
+                prof[k][s], errs[k][s] = p[k], p[k + "_err"]
+            counts[s] = p["n"]
+            centres = p["r_center"]
+    for k, (units, long_name) in PROFILE_VARS.items():
+        data[k] = (("species", "annulus"), prof[k], _attrs(units, long_name))
+        data[k + "_err"] = (("species", "annulus"), errs[k], _attrs(units, "standard error of " + k))
+    data["n_crossings"] = (("species", "annulus"), counts, _attrs("1", "steady downward crossings per annulus"))
+    data["r_center"] = (("annulus",), centres, _attrs("m", "radius of the annulus centre (partial outer annulus: mid radius)"))
+    return n_ann
+
+
+def _add_fine_fraction(data: dict, run, R: float, r_f: float, steady: bool) -> int:
+    """Add the fine fraction per annulus of width r_f [m] to ``data``; returns the number of
+    annuli."""
+    ff_centres = (np.arange(int(np.ceil(R / r_f - 1e-9))) + 0.5) * r_f
+    ff, ff_err = np.full(ff_centres.size, np.nan), np.full(ff_centres.size, np.nan)
+    ff_n = np.zeros(ff_centres.size, dtype=np.int64)
+    if steady:
+        a = run.attrs
+        sel = steady_selection(run.crossing_time.values, run.direction.values, a["steady_start_s"], a["steady_end_s"])
+        f = fine_fraction_profile(run.x.values[sel], run.y.values[sel], run.species.values[sel], R, r_f)
+        ff, ff_err, ff_centres, ff_n = f["fine_fraction"], f["fine_fraction_err"], f["r_center"], f["n"]
+    data["n_crossings_f"] = (("annulus_f",), ff_n, _attrs("1", "steady downward crossings per annulus of width r_f"))
+    data["fine_fraction"] = (("annulus_f",), ff, _attrs("1", "fine crossings / all crossings per annulus of width r_f"))
+    data["fine_fraction_err"] = (("annulus_f",), ff_err, _attrs("1", "binomial standard error of fine_fraction"))
+    data["r_center_f"] = (("annulus_f",), ff_centres, _attrs("m", "annulus centre for fine_fraction"))
+    return ff_centres.size
 
 
 def case_dataset(paths, case: str, dr_fraction: float = 1.0, blocks: int = 10) -> xr.Dataset:

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from . import fits, models
-from .figures import SIM, _figure_function, _new_figure
+from .plotting import SIM, figure_function, new_figure
 
 #: name: (p, q) of d_pq = (M_p / M_q)^(1 / (p - q)); label
 DEFINITIONS = {
@@ -135,13 +135,13 @@ def to_constants(table: pd.DataFrame) -> dict:
 
 
 
-@_figure_function
+@figure_function
 def figure(table: pd.DataFrame):
     """The comparison: per model (Eq. 8, Beverloo) a panel of the rms deviation of W from the
     fitted master curve for each definition minus that with the paper's d_e (paired bootstrap
     errors; below zero: a better collapse), the rms of d_e itself in the title;
     figure(path, table) writes PDF and PNG (siloflow.figures conventions)."""
-    fig = _new_figure(11.0, 4.8)
+    fig = new_figure(11.0, 4.8)
     names = list(DEFINITIONS)
     x = np.arange(len(names))
     for i, (ax, model) in enumerate(zip(fig.subplots(1, len(MODELS)), MODELS)):

@@ -159,7 +159,23 @@ def radial_profiles(x, y, vz, mass, radius, density, orifice_radius, window, dr,
     edges, partial = annulus_edges(orifice_radius, dr)
 
     r = np.hypot(x, y)
-    sel = (t >= t_start) & (t < t_end) & (r < orifice_radius)
+    sel = _profile_selection(r, t, (t_start, t_end), orifice_radius, species, only_species, direction)
+    if np.any(mass[sel] < 0) or np.any(radius[sel] <= 0):
+        raise ValueError("mass must be >= 0 and radius > 0 for every selected crossing")
+    speed = np.abs(vz[sel])
+    if np.any(~np.isfinite(speed)) or np.any(speed == 0):
+        raise ValueError("vz must be finite and non-zero for every selected crossing "
+                         "(phi uses V_i/|vz_i|)")
+    out = _geometry(edges, partial)
+    out.update(_annulus_rates(np.searchsorted(edges, r[sel], side="right") - 1, len(partial), out["area"],
+                              t[sel], mass[sel], radius[sel], speed, density, (t_start, t_end), blocks))
+    return out
+
+
+def _profile_selection(r, t, window, orifice_radius, species, only_species, direction):
+    """The crossings radial_profiles keeps: inside the window and the orifice, downward if
+    ``direction`` is given, of ``only_species`` if given."""
+    sel = (t >= window[0]) & (t < window[1]) & (r < orifice_radius)
     if direction is not None:
         sel &= direction == -1
     if only_species is not None:
@@ -168,19 +184,13 @@ def radial_profiles(x, y, vz, mass, radius, density, orifice_radius, window, dr,
         if only_species not in (0, 1):
             raise ValueError(f"only_species must be 0 (fine) or 1 (coarse), got {only_species}")
         sel &= species == only_species
-    if np.any(mass[sel] < 0) or np.any(radius[sel] <= 0):
-        raise ValueError("mass must be >= 0 and radius > 0 for every selected crossing")
-    speed = np.abs(vz[sel])
-    if np.any(~np.isfinite(speed)) or np.any(speed == 0):
-        raise ValueError("vz must be finite and non-zero for every selected crossing "
-                         "(phi uses V_i/|vz_i|)")
+    return sel
 
-    r, t, mass, radius = r[sel], t[sel], mass[sel], radius[sel]
+
+def _annulus_rates(idx, n_ann, area, t, mass, radius, speed, density, window, blocks) -> dict:
+    """Per annulus (``idx``: each selected crossing's annulus; ``area`` [m^2]): n, J, phi, V,
+    the arithmetic mean speed and the mass rate, with block errors (radial_profiles)."""
     volume_per_speed = 4.0 / 3.0 * math.pi * radius**3 / speed
-    idx = np.searchsorted(edges, r, side="right") - 1
-
-    out = _geometry(edges, partial)
-    n_ann = len(partial)
     keys = ("n", "J", "J_err", "phi", "phi_err", "V", "V_err",
             "v_mean_arithmetic", "v_mean_arithmetic_err", "mass_rate")
     res = {k: np.full(n_ann, np.nan) for k in keys}
@@ -188,22 +198,20 @@ def radial_profiles(x, y, vz, mass, radius, density, orifice_radius, window, dr,
     for k in range(n_ann):
         inside = idx == k
         tk = t[inside]
-        area = out["area"][k]
-        m_rate, m_err, m_blocks = flow_rate(tk, mass[inside], t_start, t_end, blocks)
-        v_rate, v_err, v_blocks = flow_rate(tk, volume_per_speed[inside], t_start, t_end, blocks)
-        c_rate, _, c_blocks = flow_rate(tk, np.ones(tk.size), t_start, t_end, blocks)
-        s_rate, _, s_blocks = flow_rate(tk, speed[inside], t_start, t_end, blocks)
+        m_rate, m_err, m_blocks = flow_rate(tk, mass[inside], *window, blocks)
+        v_rate, v_err, v_blocks = flow_rate(tk, volume_per_speed[inside], *window, blocks)
+        c_rate, _, c_blocks = flow_rate(tk, np.ones(tk.size), *window, blocks)
+        s_rate, _, s_blocks = flow_rate(tk, speed[inside], *window, blocks)
         res["mass_rate"][k] = m_rate
-        res["J"][k], res["J_err"][k] = m_rate / area, m_err / area
-        res["phi"][k], res["phi_err"][k] = v_rate / area, v_err / area
+        res["J"][k], res["J_err"][k] = m_rate / area[k], m_err / area[k]
+        res["phi"][k], res["phi_err"][k] = v_rate / area[k], v_err / area[k]
         if v_rate > 0:
             res["V"][k] = m_rate / (density * v_rate)
             res["V_err"][k] = _block_ratio_error(m_blocks, v_blocks, 1.0 / density)
         if c_rate > 0:
             res["v_mean_arithmetic"][k] = s_rate / c_rate
             res["v_mean_arithmetic_err"][k] = _block_ratio_error(s_blocks, c_blocks)
-    out.update(res)
-    return out
+    return res
 
 
 def fine_fraction_profile(x, y, species, orifice_radius, dr):

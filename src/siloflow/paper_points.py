@@ -4,8 +4,8 @@ comparison with the paper.
 
 ``point_frame`` gives one row per run: W and W over Eq. 8 with the paper's constants, Omega
 phi_c, phi_c and 1/nu of phi(r), V_c / sqrt(2 g R) and the exponent a of V(r), phi_B, the
-outlet's fine fraction over the bulk's (siloflow.sensitivity.run_quantities, the same
-estimators as the constants), each with its standard error, plus the overlaps in the steady
+outlet's fine fraction over the bulk's (siloflow.run_quantities, the same estimators as
+the constants), each with its standard error, plus the overlaps in the steady
 window, grain count, fill height and wall times.  ``comparison_frame`` sets each claim of the
 paper beside the measured value, run by run, and the ratio W(chi_f = 1) / W(chi_f = 0) per
 case.  ``protocol_comparison`` compares two reductions of the same runs (``siloflow
@@ -15,6 +15,8 @@ points-table``).
 from __future__ import annotations
 
 import math
+import pathlib
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -23,7 +25,7 @@ import yaml
 
 from .io import read_table
 from .models import PUBLISHED
-from .sensitivity import EXTRA, QUANTITIES, run_quantities
+from .run_quantities import EXTRA, QUANTITIES, run_quantities
 
 #: the paper's simulation claims (Sec. III B): V_c / sqrt(2 g R) = 1 within 1 %, 7 % higher for
 #: case B at chi_f = 0; V(r) exponent 1/2, phi(r) exponent 1/nu = 1/4; no radial segregation
@@ -67,7 +69,7 @@ def fill_overlaps(path) -> dict:
 
 def point_frame(runs: list[dict], dr_fraction: float = 1.0, blocks: int = 10) -> pd.DataFrame:
     """One row per run.  runs: dicts of name, group, point, chi_f, seed, path
-    (silodem.campaign.paper_points_table plus the run file) and optionally fill (the settled
+    (siloflow.studies.paper_points_table plus the run file) and optionally fill (the settled
     fill file, for its overlaps: ``fill_overlaps``), fill_benchmark,
     run_benchmark: Snakemake benchmark files of the fill and the run, whose wall and CPU
     seconds are reported (the run file's own fill time is 0 when the fill came from a file)."""
@@ -194,7 +196,7 @@ def markdown_table(points: pd.DataFrame, config: dict) -> str:
     it is undefined (the fine fraction of a pure species), and the settled fill's largest pair
     overlap over the smaller radius with its 99th percentile.  A run beside the ten names what
     differs from its point: the paper's k_n (case B's soft grains) and the fill height."""
-    from silodem.campaign import paper_points_table
+    from siloflow.studies import paper_points_table
     from silodem.spec import DEFAULTS
 
     runs = {r["name"]: r for r in paper_points_table(config)}
@@ -223,10 +225,15 @@ def markdown_table(points: pd.DataFrame, config: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def read_reference(folder, groups=("A", "B")) -> tuple[pd.DataFrame, dict]:
-    """(points table, {group: outlet-profile Dataset}) of a paper-points folder (the shipped
-    reference/paper_points/ or results/paper_points/), for the figures' overlays."""
-    import pathlib
+class PaperPoints(NamedTuple):
+    """A reduction of the paper's ten points, for the figures' overlays (siloflow.overlays)."""
+    table: pd.DataFrame    # points.csv: one row per run (point_frame)
+    datasets: dict         # {group: outlet-profile Dataset} (points_<group>.nc)
+
+
+def read_reference(folder, groups=("A", "B")) -> PaperPoints:
+    """The PaperPoints of a paper-points folder (the shipped reference/paper_points/ or
+    results/paper_points/)."""
     folder = pathlib.Path(folder)
     missing = [str(p) for p in [folder / "points.csv", *(folder / f"points_{g}.nc" for g in groups)] if not p.exists()]
     if missing:
@@ -236,8 +243,8 @@ def read_reference(folder, groups=("A", "B")) -> tuple[pd.DataFrame, dict]:
     for g in groups:
         with xr.open_dataset(folder / f"points_{g}.nc") as ds:
             datasets[g] = ds.load()
-    return read_table(folder / "points.csv"), datasets
+    return PaperPoints(read_table(folder / "points.csv"), datasets)
 
 
 __all__ = ["PAPER", "COMPARED", "steady_overlaps", "fill_overlaps", "point_frame", "comparison_frame",
-           "protocol_comparison", "markdown_table", "read_reference"]
+           "protocol_comparison", "markdown_table", "PaperPoints", "read_reference"]

@@ -3,7 +3,7 @@
 From the case datasets of a campaign with seeds s_1..s_n: every constant fitted on each seed
 alone (``seed_constants``), and per constant and per run (case, chi_f, R) the mean and the
 standard deviation over the seeds (``constant_reference``, ``flow_rate_reference``).  A check
-band is mean +- k SD sqrt(1 + 1/n) (``band``; for flow rates SD no smaller than the runs' block
+band is mean +- k SD sqrt(1 + 1/n) (``checks.band``; for flow rates SD no smaller than the runs' block
 errors give): the spread of one new seed around the mean of n, so that a rerun of the
 campaign passes and a change of the physics by a few SD fails; the paper's value is carried
 beside, for comparison, never used for the band.
@@ -15,6 +15,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from .checks import ALL_RUNS, check_reference
 from .constants import fit_all
 
 
@@ -29,12 +30,6 @@ def seed_constants(datasets: dict) -> pd.DataFrame:
         rows += [dict(seed=seed, name=name, quantity=c["quantity"], case=c["case"], chi_f=c["chi_f"],
                       value=c["value"], error=c["error"], published=c["published"]) for name, c in constants.items()]
     return pd.DataFrame(rows)
-
-
-def band(mean, sd, n, k):
-    """(low, high) = mean -+ k sd sqrt(1 + 1/n)."""
-    half = k * sd * math.sqrt(1 + 1 / n)
-    return mean - half, mean + half
 
 
 def constant_reference(per_seed: pd.DataFrame, names) -> pd.DataFrame:
@@ -65,11 +60,6 @@ def flow_rate_reference(per_run: pd.DataFrame) -> pd.DataFrame:
         rows.append(dict(case=case, chi_f=float(chi), R=float(R), W_mean=float(s.W.mean()),
                          W_sd=float(s.W.std(ddof=1)), n_seeds=len(s), W_err_mean=float(s.W_err.mean())))
     return pd.DataFrame(rows)
-
-
-#: The mean-ratio row over every run of the campaign (both cases): the most precise of the flow
-#: rate statistics, which catches a change that moves every W by the same fraction.
-ALL_RUNS = "all"
 
 
 def mean_ratio_reference(per_run: pd.DataFrame, flow_ref: pd.DataFrame) -> pd.DataFrame:
@@ -103,13 +93,12 @@ def leave_one_out(per_seed: pd.DataFrame, per_run: pd.DataFrame, names, k: float
     """The bands' false alarms, measured: for each seed, the reference of the other seeds and
     checks.check_reference of this seed's constants and runs against it.  Rows (seed, n_checks,
     n_failed, failed: the failing lines' subjects joined by '; ')."""
-    from .checks import check_reference
     rows = []
     for seed in sorted(per_seed.seed.unique()):
         ref = reference_tables(per_seed[per_seed.seed != seed], per_run[per_run.seed != seed], names)
         own = per_seed[per_seed.seed == seed]
         constants = {r.name: dict(value=r.value, error=r.error) for r in own.itertuples()}
-        lines = check_reference(constants, per_run[per_run.seed == seed], ref, k)
-        failed = [ln.split(", band")[0].removeprefix("FAIL ") for ln in lines if ln.startswith("FAIL")]
-        rows.append(dict(seed=int(seed), n_checks=len(lines), n_failed=len(failed), failed="; ".join(failed)))
+        checks = check_reference(constants, per_run[per_run.seed == seed], ref, k)
+        failed = [c.subject for c in checks if not c.passed]
+        rows.append(dict(seed=int(seed), n_checks=len(checks), n_failed=len(failed), failed="; ".join(failed)))
     return pd.DataFrame(rows)

@@ -6,97 +6,76 @@
 # paper_points_reference).
 import yaml
 from snakemake.utils import validate as _validate
-from silodem.campaign import paper_points_priorities, paper_points_table
+from siloflow.studies import paper_points_priorities, paper_points_table
 
 PP_CONFIG_FILE = config.get("paper_points_config", "config/paper_points.yaml")
-with open(PP_CONFIG_FILE) as _f:
-    PP = yaml.safe_load(_f)
-_validate(PP, "../schemas/paper_points.schema.yaml")
-PP_RUNS = {r["name"]: r for r in paper_points_table(PP)}
-PP_DIR = PP.get("results_dir", "results/paper_points")
-# the runs of `points:` (the paper's ten), without the extras beside them
-PP_POINT_RUNS = [name for name, r in PP_RUNS.items() if r["group"] in PP["points"]]
-# the longest chains (fill, then discharge) first: on two cores the campaign then ends with
-# the short case-B runs, not with a 40-minute discharge started last
-PP_PRIORITY = paper_points_priorities(list(PP_RUNS.values()))
+try:
+    with open(PP_CONFIG_FILE) as _f:
+        PP = yaml.safe_load(_f)
+    _validate(PP, "../schemas/paper_points.schema.yaml")
+    PP_RUNS = {r["name"]: r for r in paper_points_table(PP)}
+    PP_ERROR = None
+except (OSError, yaml.YAMLError, WorkflowError, ValueError) as _exc:
+    PP_ERROR = study_config_error("paper points", PP_CONFIG_FILE, _exc)
 
+if PP_ERROR is None:
+    PP_DIR = PP.get("results_dir", "results/paper_points")
+    # the runs of `points:` (the paper's ten), without the extras beside them
+    PP_POINT_RUNS = [name for name, r in PP_RUNS.items() if r["group"] in PP["points"]]
+    # the longest chains (fill, then discharge) first: on two cores the campaign then ends with
+    # the short case-B runs, not with a 40-minute discharge started last
+    PP_PRIORITY = paper_points_priorities(list(PP_RUNS.values()))
+    _names = dict(name="|".join(sorted(PP_RUNS)))
+    SIMULATIONS.append(Simulations(
+        fill_rule="paper_points_fill", run_rule="paper_points_run",
+        fill_file=f"{PP_DIR}/fills/{{name}}.fill", run_file=f"{PP_DIR}/runs/{{name}}.nc",
+        fill_log=f"{PP_DIR}/logs/fill/{{name}}.log", run_log=f"{PP_DIR}/logs/run/{{name}}.log",
+        fill_benchmark=f"{PP_DIR}/benchmarks/fill/{{name}}.tsv",
+        run_benchmark=f"{PP_DIR}/benchmarks/run/{{name}}.tsv",
+        fill_spec=lambda w: PP_RUNS[w.name]["spec"], run_spec=lambda w: PP_RUNS[w.name]["spec"],
+        fill_of_run=f"{PP_DIR}/fills/{{name}}.fill", threads=PP["threads_per_simulation"],
+        resources=PP["resources"], priority=lambda w: PP_PRIORITY[w.name],
+        fill_constraints=_names, run_constraints=_names))
 
-rule paper_points_fill:
-    output:
-        f"{PP_DIR}/fills/{{name}}.fill",
-    wildcard_constraints:
-        name="|".join(sorted(PP_RUNS)),
-    params:
-        spec=lambda w: PP_RUNS[w.name]["spec"],
-        results_version=RESULTS_VERSION,
-    log:
-        f"{PP_DIR}/logs/fill/{{name}}.log",
-    benchmark:
-        f"{PP_DIR}/benchmarks/fill/{{name}}.tsv"
-    threads: PP["threads_per_simulation"]
-    priority: lambda w: PP_PRIORITY[w.name]
-    resources:
-        runtime=PP["resources"]["simulate_runtime_min"],
-        mem_mb=PP["resources"]["simulate_mem_mb"],
-    script:
-        "../scripts/fill.py"
+    PP_GROUPS = list(dict.fromkeys(r["group"] for r in PP_RUNS.values()))
 
+    rule paper_points_table:
+        input:
+            runs=[f"{PP_DIR}/runs/{name}.nc" for name in PP_RUNS],
+            fills=[f"{PP_DIR}/fills/{name}.fill" for name in PP_RUNS],
+            fill_benchmarks=[f"{PP_DIR}/benchmarks/fill/{name}.tsv" for name in PP_RUNS],
+            run_benchmarks=[f"{PP_DIR}/benchmarks/run/{name}.tsv" for name in PP_RUNS],
+        output:
+            points=report(f"{PP_DIR}/points.csv", caption="../report/paper_points.rst", category="Paper's points"),
+            comparison=f"{PP_DIR}/comparison.csv",
+            datasets=[f"{PP_DIR}/points_{g}.nc" for g in PP_GROUPS],
+        params:
+            runs=[{k: r[k] for k in ("name", "group", "point", "chi_f", "seed")} for r in PP_RUNS.values()],
+            groups=PP_GROUPS,
+            config=PP,
+            analysis_version=ANALYSIS_VERSION,
+        log:
+            f"{PP_DIR}/logs/paper_points_table.log",
+        resources:
+            runtime=10,
+            mem_mb=4000,
+        script:
+            "../scripts/paper_points_table.py"
 
-rule paper_points_run:
-    input:
-        fill=f"{PP_DIR}/fills/{{name}}.fill",
-    output:
-        run=f"{PP_DIR}/runs/{{name}}.nc",
-    wildcard_constraints:
-        name="|".join(sorted(PP_RUNS)),
-    params:
-        spec=lambda w: PP_RUNS[w.name]["spec"],
-        results_version=RESULTS_VERSION,
-    log:
-        f"{PP_DIR}/logs/run/{{name}}.log",
-    benchmark:
-        f"{PP_DIR}/benchmarks/run/{{name}}.tsv"
-    threads: PP["threads_per_simulation"]
-    priority: lambda w: PP_PRIORITY[w.name]
-    resources:
-        runtime=PP["resources"]["simulate_runtime_min"],
-        mem_mb=PP["resources"]["simulate_mem_mb"],
-    script:
-        "../scripts/simulate.py"
+    rule paper_points:
+        input:
+            rules.paper_points_table.output,
 
+    rule paper_points_ten:
+        input:
+            [f"{PP_DIR}/runs/{name}.nc" for name in PP_POINT_RUNS],
 
-PP_GROUPS = list(dict.fromkeys(r["group"] for r in PP_RUNS.values()))
+else:
 
+    rule paper_points:
+        input:
+            PP_ERROR,
 
-rule paper_points_table:
-    input:
-        runs=[f"{PP_DIR}/runs/{name}.nc" for name in PP_RUNS],
-        fills=[f"{PP_DIR}/fills/{name}.fill" for name in PP_RUNS],
-        fill_benchmarks=[f"{PP_DIR}/benchmarks/fill/{name}.tsv" for name in PP_RUNS],
-        run_benchmarks=[f"{PP_DIR}/benchmarks/run/{name}.tsv" for name in PP_RUNS],
-    output:
-        points=report(f"{PP_DIR}/points.csv", caption="../report/paper_points.rst", category="Paper's points"),
-        comparison=f"{PP_DIR}/comparison.csv",
-        datasets=[f"{PP_DIR}/points_{g}.nc" for g in PP_GROUPS],
-    params:
-        runs=[{k: r[k] for k in ("name", "group", "point", "chi_f", "seed")} for r in PP_RUNS.values()],
-        groups=PP_GROUPS,
-        config=PP,
-        analysis_version=ANALYSIS_VERSION,
-    log:
-        f"{PP_DIR}/logs/paper_points_table.log",
-    resources:
-        runtime=10,
-        mem_mb=4000,
-    script:
-        "../scripts/paper_points_table.py"
-
-
-rule paper_points:
-    input:
-        rules.paper_points_table.output,
-
-
-rule paper_points_ten:
-    input:
-        [f"{PP_DIR}/runs/{name}.nc" for name in PP_POINT_RUNS],
+    rule paper_points_ten:
+        input:
+            PP_ERROR,

@@ -1,42 +1,55 @@
-# Simulations: one settled fill per (case, chi_f, seed), one discharge per (case, chi_f, R, seed).
+# Simulations: one settled fill and one discharge per run, for every set of runs in
+# SIMULATIONS (the default campaign, and the studies whose configs are usable): one rule pair,
+# written once.
 
 
-rule fill:
-    output:
-        FILL_FILE,
-    params:
-        spec=fill_spec_of,
-        results_version=RESULTS_VERSION,
-    log:
-        "results/logs/fill/{case}_chi{chi}_s{seed}.log",
-    benchmark:
-        "results/benchmarks/fill/{case}_chi{chi}_s{seed}.tsv"
-    threads: config["threads_per_simulation"]
-    resources:
-        runtime=config["resources"]["simulate_runtime_min"],
-        mem_mb=config["resources"]["simulate_mem_mb"],
-    script:
-        "../scripts/fill.py"
+for sims in SIMULATIONS:
 
+    rule:
+        name:
+            sims.fill_rule
+        output:
+            sims.fill_file,
+        wildcard_constraints:
+            **sims.fill_constraints,
+        params:
+            spec=sims.fill_spec,
+            results_version=RESULTS_VERSION,
+        log:
+            sims.fill_log,
+        benchmark:
+            sims.fill_benchmark
+        threads: sims.threads
+        priority: sims.priority
+        resources:
+            runtime=sims.resources["simulate_runtime_min"],
+            mem_mb=sims.resources["simulate_mem_mb"],
+        script:
+            "../scripts/fill.py"
 
-rule simulate:
-    input:
-        fill=FILL_FILE,
-    output:
-        run=RUN_FILE,
-    params:
-        spec=spec_of,
-        results_version=RESULTS_VERSION,
-    log:
-        "results/logs/simulate/{case}_chi{chi}_R{R}_s{seed}.log",
-    benchmark:
-        "results/benchmarks/simulate/{case}_chi{chi}_R{R}_s{seed}.tsv"
-    threads: config["threads_per_simulation"]
-    resources:
-        runtime=config["resources"]["simulate_runtime_min"],
-        mem_mb=config["resources"]["simulate_mem_mb"],
-    script:
-        "../scripts/simulate.py"
+    rule:
+        name:
+            sims.run_rule
+        input:
+            fill=sims.fill_of_run,
+        output:
+            run=sims.run_file,
+        wildcard_constraints:
+            **sims.run_constraints,
+        params:
+            spec=sims.run_spec,
+            results_version=RESULTS_VERSION,
+        log:
+            sims.run_log,
+        benchmark:
+            sims.run_benchmark
+        threads: sims.threads
+        priority: sims.priority
+        resources:
+            runtime=sims.resources["simulate_runtime_min"],
+            mem_mb=sims.resources["simulate_mem_mb"],
+        script:
+            "../scripts/simulate.py"
 
 
 rule simulations:

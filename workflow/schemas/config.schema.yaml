@@ -3,7 +3,7 @@ description: configuration of the silo-discharge reproduction workflow
 type: object
 additionalProperties: false
 definitions:
-  positive: {type: number, exclusiveMinimum: 0}
+  positive: {$ref: "common.schema.yaml#/definitions/positive"}
   case:
     type: object
     additionalProperties: false
@@ -40,22 +40,12 @@ properties:
       A: {$ref: "#/definitions/case"}
       B: {$ref: "#/definitions/case"}
     minProperties: 1
-  seeds:
-    type: array
-    items: {type: integer, minimum: 0}
-    minItems: 1
-    uniqueItems: true
-  threads_per_simulation: {type: integer, minimum: 1}
+  seeds: {$ref: "common.schema.yaml#/definitions/seeds"}
+  threads_per_simulation: {$ref: "common.schema.yaml#/definitions/threads_per_simulation"}
   run:
     type: object
     description: silodem run-spec keys shared by every run (validated by silodem.spec)
-  analysis:
-    type: object
-    additionalProperties: false
-    properties:
-      annulus_width_over_r_fine: {$ref: "#/definitions/positive"}
-      blocks: {type: integer, minimum: 5}
-    required: [annulus_width_over_r_fine, blocks]
+  analysis: {$ref: "common.schema.yaml#/definitions/analysis"}
   engine:
     type: object
     additionalProperties: false
@@ -104,13 +94,7 @@ properties:
             items: {enum: [A, B]}
             minItems: 1
             uniqueItems: true
-  resources:
-    type: object
-    additionalProperties: false
-    properties:
-      simulate_runtime_min: {type: integer, minimum: 1}
-      simulate_mem_mb: {type: integer, minimum: 100}
-    required: [simulate_runtime_min, simulate_mem_mb]
+  resources: {$ref: "common.schema.yaml#/definitions/resources"}
   sensitivity_config:
     type: string
     description: the sensitivity study's own config file (default config/sensitivity.yaml)

@@ -10,12 +10,8 @@ definitions:
     uniqueItems: true
 properties:
   results_dir: {type: string, description: "folder of the outputs (default results/paper_points)"}
-  seeds:
-    type: array
-    items: {type: integer, minimum: 0}
-    minItems: 1
-    uniqueItems: true
-  threads_per_simulation: {type: integer, minimum: 1}
+  seeds: {$ref: "common.schema.yaml#/definitions/seeds"}
+  threads_per_simulation: {$ref: "common.schema.yaml#/definitions/threads_per_simulation"}
   run: {type: object, description: silodem run-spec keys shared by every run}
   points:
     type: object
@@ -41,18 +37,6 @@ properties:
         chi_f: {type: number, minimum: 0, maximum: 1}
         spec: {type: object, description: run-spec keys merged over the point's}
       required: [label, point, chi_f, spec]
-  analysis:
-    type: object
-    additionalProperties: false
-    properties:
-      annulus_width_over_r_fine: {type: number, exclusiveMinimum: 0}
-      blocks: {type: integer, minimum: 5}
-    required: [annulus_width_over_r_fine, blocks]
-  resources:
-    type: object
-    additionalProperties: false
-    properties:
-      simulate_runtime_min: {type: integer, minimum: 1}
-      simulate_mem_mb: {type: integer, minimum: 1}
-    required: [simulate_runtime_min, simulate_mem_mb]
+  analysis: {$ref: "common.schema.yaml#/definitions/analysis"}
+  resources: {$ref: "common.schema.yaml#/definitions/resources"}
 required: [seeds, threads_per_simulation, run, points, analysis, resources]

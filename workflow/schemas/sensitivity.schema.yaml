@@ -28,19 +28,7 @@ properties:
           propertyNames: {pattern: "^[A-Za-z0-9._]+$"}
           additionalProperties: {type: object, description: run-spec keys merged over the base}
       required: [label, base, levels]
-  analysis:
-    type: object
-    additionalProperties: false
-    properties:
-      annulus_width_over_r_fine: {type: number, exclusiveMinimum: 0}
-      blocks: {type: integer, minimum: 5}
-    required: [annulus_width_over_r_fine, blocks]
-  threads_per_simulation: {type: integer, minimum: 1}
-  resources:
-    type: object
-    additionalProperties: false
-    properties:
-      simulate_runtime_min: {type: integer, minimum: 1}
-      simulate_mem_mb: {type: integer, minimum: 1}
-    required: [simulate_runtime_min, simulate_mem_mb]
+  analysis: {$ref: "common.schema.yaml#/definitions/analysis"}
+  threads_per_simulation: {$ref: "common.schema.yaml#/definitions/threads_per_simulation"}
+  resources: {$ref: "common.schema.yaml#/definitions/resources"}
 required: [base, seeds, factors, analysis, threads_per_simulation, resources]

@@ -2,7 +2,7 @@
 import logging
 
 from silodem.provenance import write_netcdf_atomic
-from silodem.cli import logged
+from siloflow.jobs import logged
 from siloflow.datasets import case_dataset
 
 with logged(snakemake.log[0]) as log:

@@ -3,7 +3,7 @@ import logging
 
 import pandas as pd
 
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.impact import contact_properties
 from silodem.provenance import write_csv_atomic
 

@@ -2,7 +2,7 @@
 import json
 import logging
 
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.provenance import provenance, write_csv_atomic, write_text_atomic
 from siloflow import effective_size
 from siloflow.datasets import grain_radii

@@ -2,7 +2,7 @@
 import pathlib
 
 from silodem.checkpoint import load_state
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.presets import CASES
 from siloflow import figures
 from siloflow.io import read_constants, read_datasets, read_table

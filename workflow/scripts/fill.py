@@ -1,7 +1,7 @@
 """Snakemake adapter: the settled fill of one (case, chi_f, seed); errors land in the log."""
 import silodem
 from silodem import runner
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.progress import Progress
 from silodem.spec import load_spec
 

@@ -1,7 +1,7 @@
 """Snakemake adapter: case datasets -> fitted constants (JSON, CSV), per-run table, profile fits."""
 import logging
 
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.provenance import write_netcdf_atomic
 from siloflow.constants import fit_all
 from siloflow.io import read_datasets, write_constants

@@ -1,7 +1,7 @@
 """Snakemake adapter: the paper's claims beside the paper points' measured values (CSV)."""
 import pandas as pd
 
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.provenance import write_csv_atomic
 from siloflow.paper_points import comparison_frame
 

@@ -1,6 +1,6 @@
 """Snakemake adapter: the paper-points runs -> per-run table, comparison with the paper (CSV)
 and one outlet-profile dataset per group (netCDF), with provenance (machine and date too)."""
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.provenance import machine_and_date, provenance, write_csv_atomic, write_netcdf_atomic
 from siloflow import paper_points
 from siloflow.datasets import case_dataset

@@ -3,7 +3,7 @@
 leave-one-out false alarms, CSV with provenance."""
 import logging
 
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.provenance import machine_and_date, write_csv_atomic
 from siloflow import reference
 from siloflow.constants import derive_columns, run_fits

@@ -1,7 +1,7 @@
 """Snakemake adapter: the sensitivity runs -> per-level dataset (netCDF) and tables (CSV)."""
 import logging
 
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.provenance import provenance, write_csv_atomic, write_netcdf_atomic
 from siloflow import sensitivity
 

@@ -2,7 +2,7 @@
 the log."""
 import silodem
 from silodem import runner
-from silodem.cli import logged
+from siloflow.jobs import logged
 from silodem.progress import Progress
 from silodem.spec import load_spec
 
