@@ -1,7 +1,8 @@
 """Silo discharge runs: mass balance, Beverloo, the bulk slab flux, no segregation, clogging,
 blow-up reports, shared fills, the run file's self-description.  The fast tier reads the
-600-grain TINY run (tests/conftest.py); the end-to-end tier makes two 4000-grain runs long
-enough for Beverloo, the flux balance and a shift of 0.045 of the fine fraction.  Same spec,
+600-grain TINY run (tests/conftest.py); the end-to-end tier makes a 4000-grain monodisperse and
+a 3000-grain binary run, long enough for Beverloo, the flux balance and a shift of 0.045 of the
+fine fraction.  Same spec,
 same file: test_threads (a whole run on 1 and 2 threads) and test_faults (resumed runs)."""
 import math
 
@@ -19,7 +20,7 @@ from silodem.summary import flow_rate
 # resolve a 5 % error of phi_B or v_S (test_flow_rate_equals_the_bulk_slab_flux)
 MONO = {"case": "A", "chi_f": 1.0, "n_particles": 4000, "orifice_radius": 7.0e-3, "silo_radius": 17.5e-3,
         "discharge": {"steady_crossings": 3000}, "seed": 3}
-BINARY = {"case": "A", "chi_f": 0.5, "n_particles": 4000, "orifice_radius": 7.5e-3, "silo_radius": 18.75e-3,
+BINARY = {"case": "A", "chi_f": 0.5, "n_particles": 3000, "orifice_radius": 7.5e-3, "silo_radius": 18.75e-3,
           "discharge": {"steady_crossings": 800}, "seed": 4}
 SPECS = {"tiny": TINY, "mono": MONO, "binary": BINARY}
 

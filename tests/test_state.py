@@ -251,3 +251,14 @@ def test_version_1_checkpoint_without_later_counters_resumes(spec, fill_file, tm
     assert back.crossings_outside_orifice == 0 and math.isnan(back.fill_insert_packing_fraction)
     back.run_chunk()
     assert back.steps_run > run.steps_run
+
+
+def test_the_same_spec_makes_the_same_fill_file_arrays(spec, fill_file, tmp_path):
+    """A fill made again from the same spec and seed stores the same bytes in every array of
+    its file (no uninitialised buffer is saved)."""
+    again = tmp_path / "again.fill"
+    save_state(again, "fill", spec.fill_digest(), make_fill(spec))
+    with np.load(fill_file, allow_pickle=False) as a, np.load(again, allow_pickle=False) as b:
+        assert a.files == b.files
+        different = [k for k in a.files if k != state.HEADER and a[k].tobytes() != b[k].tobytes()]
+    assert different == []

@@ -75,8 +75,8 @@ def scan(t, dt, pos, vel, ids, zprev, disp2, flag, zc, refeed_below, refeed_shif
         z0 = zprev[i]
         if (z0 > zc and z <= zc) or (z0 <= zc and z > zc):
             if nev == ev_i.shape[0]:
-                grown_f = np.empty((2 * nev + 16, ev_f.shape[1]))
-                grown_i = np.empty(2 * nev + 16, dtype=np.int64)
+                grown_f = np.zeros((2 * nev + 16, ev_f.shape[1]))
+                grown_i = np.zeros(2 * nev + 16, dtype=np.int64)
                 grown_f[:nev] = ev_f[:nev]
                 grown_i[:nev] = ev_i[:nev]
                 ev_f = grown_f

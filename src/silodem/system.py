@@ -194,8 +194,8 @@ class System:
         self._wslot = np.zeros(0, dtype=np.int64)
         self._wsp = np.zeros((3, 0))                     # springs [m] of the listed wall slots
         self._wdel = np.zeros(0)                         # their overlaps [m]
-        self._ev_f = np.empty((1024, N_EVENT_FIELDS))
-        self._ev_i = np.empty(1024, dtype=np.int64)
+        self._ev_f = np.zeros((1024, N_EVENT_FIELDS))   # zeroed: fill files hold no stray bytes
+        self._ev_i = np.zeros(1024, dtype=np.int64)
         self._nev = 0
         self._nlist = None
 
