@@ -1,6 +1,6 @@
 """Alternate silodem with LIGGGHTS (and optionally YADE) on the reference silo problem.
 
-Runs A B A B ... in one session, because the machine is noisy, and prints the per-round
+Runs A B A B ... in one invocation, because the machine is noisy, and prints the per-round
 particle-steps per second and the ratio silodem / reference, then the median ratio.
 Needs the benchmark kit (../shared/bench, or --bench-dir) and LIGGGHTS (`apt-get install -y
 liggghts openmpi-bin`); YADE (`apt-get install -y yade`) only with --yade.

@@ -10,7 +10,7 @@ baseline's seed 2 against seed 1 (the scatter between packings the lever is judg
 against).  Jobs whose files exist are not rerun.
 
     python benchmarks/fill_lever.py --set fill.ke_threshold=1e-2 --chi 0.5 0 --seeds 1 2
-(README, Levers: the settling criterion; about 40 min on 2 cores.)
+(docs/performance.md, Levers; about 40 min on 2 cores.)
 """
 import argparse
 import concurrent.futures

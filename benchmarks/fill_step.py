@@ -4,7 +4,7 @@ Loads a fill file written by ``silodem fill`` (or the workflow's ``results/.../f
 an orifice of radius ``--orifice`` at t = 0 (the fill's own time step and contact law), steps
 ``--warmup`` steps untimed and ``--steps`` timed, one call each, and prints one line: grains,
 threads, steps, seconds, particle-steps per second.  At this scale the step is bound by main
-memory (README, the engine at 1e5 grains), which the 10k reference problem of silo_bench.py
+memory (docs/performance.md, The engine at 1e5 grains), which the 10k reference problem of silo_bench.py
 does not show.
 
     python benchmarks/fill_step.py results/paper_points/fills/A_chi1_s1.fill --orifice 0.015

@@ -1,4 +1,4 @@
-"""Speed of silodem on the reference silo problem of ../shared/bench (design notes section 5).
+"""Speed of silodem on the reference silo problem of ../shared/bench (docs/performance.md).
 
 Loads the provided settled packing (10,000 or 40,000 glass spheres, r = 1 mm), opens the
 orifice (R = 7.5 mm, R_S = 22.5 mm) at t = 0 with the paper's contact law and

@@ -1,4 +1,4 @@
-"""silodem's side of every performance target (issue 6), as one table.
+"""silodem's side of every performance target, as one table (docs/performance.md).
 
 Rows: the reference problem (silo10k), its taller packing (silo40k), a 160,000-grain column
 (the 40k packing stacked four times), and a binary mixture of size ratio 2.5 with fine mass

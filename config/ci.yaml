@@ -33,7 +33,7 @@ checks:
     max_velocity_spread: 0.30
     fine_fraction_max_pull: 4.0
     fine_fraction_cases: [A]
-  # Regression reference (README: Regression reference of the CI campaign): this campaign
+  # Regression reference (docs/workflow.md: Regression reference of the CI campaign): this campaign
   # over seeds 1-8 (config/ci_reference_seeds.yaml), reduced by the rule 'reference'; every
   # constant listed, every run's W and each case's (and all runs') mean W / reference - 1 must
   # lie within band_sd standard deviations (x sqrt(1 + 1/n)) of the seeds' mean.  CI runs

@@ -1,6 +1,6 @@
-# Default campaign: `snakemake --cores 2` (README: what it covers, what it costs on a 2-core
-# machine, what it reduces against the paper).  Both cases, the paper's five chi_f each, orifice
-# radii spanning R' = R / r_e from 4 to 15 (Figs. 4, 7, 8).
+# Default campaign: `snakemake --cores 2` (README: Campaigns, what it costs on 2 cores;
+# docs/results.md: what it reduces against the paper).  Both cases, the paper's five chi_f
+# each, orifice radii spanning R' = R / r_e from 4 to 15 (Figs. 4, 7, 8).
 campaign:
   A:                          # glass, r_f = 1.0 mm, r_c = 1.5 mm
     silo_radius: 0.027        # m (paper: larger; >= 2.1 R here)
@@ -19,7 +19,7 @@ campaign:
       discharge: {transient_time: 0.15, max_time: 5.0}   # heavier, larger grains: slower
       # The paper's k_n = 2000 N/m is soft for these grains (k_n d / (m g) ~ 60 for coarse):
       # a fine grain pressed by coarse ones against the floor or near the orifice overlaps by
-      # up to 0.55-0.65 r_f (measured here), so the blow-up guard is raised for case B only.
+      # up to 0.55-0.65 r_f (measured), so the blow-up guard is raised for case B only.
       checks: {max_overlap_fraction: 0.8}
 seeds: [1]
 threads_per_simulation: 1

@@ -1,7 +1,7 @@
 # The paper's scale (Madrid, Asencio & Maza 2017, Sec. II B): for a cluster.
 #   snakemake --workflow-profile workflow/profiles/slurm --configfile config/paper.yaml
-# Estimated cost: README "Paper-scale campaign" (benchmarks/campaign_cost.py, calibrated on the
-# default campaign's runs).
+# Estimated cost: docs/performance.md, "Campaign cost estimates" (benchmarks/campaign_cost.py,
+# calibrated on the default campaign's runs).
 campaign:
   A:                          # glass, r_f = 1.0 mm, r_c = 1.5 mm
     silo_radius: 0.032        # m: 1.2e5 fine grains fill 4 silo diameters

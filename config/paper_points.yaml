@@ -1,5 +1,5 @@
 # The paper's own ten simulations (Madrid, Asencio & Maza 2017, Sec. II B) at its scale:
-#   snakemake --cores 2 paper_points        (README: "The paper's ten simulations")
+#   snakemake --cores 2 paper_points        (docs/results.md: "The paper's ten simulations")
 # Outputs under results/paper_points/: points.csv (one row per run: W, Omega phi_c, profile
 # fits, phi_B, fine fraction, overlaps, grain counts, wall times, with errors), comparison.csv
 # (point by point against the paper), points_{group}.nc (outlet profiles per species, as the
@@ -28,34 +28,36 @@ points:                         # the paper's ten: one orifice per case, its fiv
       silo_radius: 0.0322
       fill_height: 0.2575       # 4 silo diameters: 35,000 (chi_f = 0) to 118,000 (chi_f = 1) grains
       # poured in 16 layers, each once the one before has landed (silodem.filling): the grains
-      # land at the same capped speed as in a one-shot pour, at 18 % less CPU time measured
-      # on a 4,800-grain column of this height (README).  Case B pours at once: its soft
-      # grains ring after landing, so a layer would wait its full time.
+      # land at the same capped speed as in a one-shot pour.  18 % less CPU time on a
+      # 4,807-grain column of this height; at this scale no saving is measurable
+      # (docs/performance.md, Levers).  Case B pours at once: its soft grains ring after
+      # landing, so a layer would wait its full time.
       # Settled at a mean kinetic energy of 1e-2 m g r per grain (rms speed about 1.5 cm/s, a
       # quarter of the bulk's descent speed once the orifice opens), not the default 1e-4:
-      # the slow decay below it is half of each fill.  Poured and settled at t_c / 25 (25
+      # the slow decay below it is half of each fill.  Poured and settled at t_c / 12.5 (12.5
       # steps a contact; the discharge keeps the paper's t_c / 50): the fill only prepares a
-      # packing at rest.  Each lever measured on a smaller case (README, Levers: the settling
-      # criterion, the fill's time step): the packing and the flow moved less than a change
-      # of seed does, the fills cost 30 % and then 46 % less; at t_c / 12.5 (0.08, session
-      # 12) 37-41 % less again, the packing and the flow moved as before (README, Levers)
+      # packing at rest.  Each lever measured on a smaller case (docs/performance.md, Levers:
+      # the settling threshold, the fill's time step): the packing and the flow moved less
+      # than a change of seed does; the fills cost 30 % less for the threshold, 46 % less at
+      # t_c / 25 and 37-41 % less again at t_c / 12.5
       fill: {layers: 16, ke_threshold: 1.0e-2, dt_fraction: 0.08}
       # the start-up ends when the crossing rate stops rising, in bins of 20 ms (>= 170
       # crossings at the steady rate of every chi_f).  Verlet skin 0.14 r_f in the discharge
       # (the fill's 0.2 r_f before the orifice opens): a cost setting, 1-2 % more
-      # particle-steps per second on whole discharges of the smaller case (README, the engine
-      # at 1e5 grains)
+      # particle-steps per second on whole discharges of the smaller case
+      # (docs/performance.md, Levers)
       discharge: {transient_rate_bin: 0.02, max_time: 3.0, skin_fraction: 0.14}
   B:
     # The paper's case B grains (10 g/cm^3, r_c / r_f = 2.5) with case A's stiffness relative
     # to their weight, k_n d / (m g) = 18,000 for the coarse grains, not the paper's k_n =
-    # 2000 N/m (62).  Why (README: Case B's grains, all measured): with the paper's k_n the
+    # 2000 N/m (62).  Why (docs/results.md, Case B's grains): with the paper's k_n the
     # settled beds are compressed to phi_B = 0.66-0.71, beyond random close packing of rigid
     # spheres (0.64); pair overlaps reach 0.27-0.61 of the smaller radius (0.2-0.3 m fills);
     # W depends on the fill height (-20 % from a 0.2 m to a 0.1 m fill at chi_f = 0.16) and
-    # sits 1.24-1.32 x Eq. 8; and at chi_f = 0.06 and 0.16 a fine grain pressed onto the plate
-    # passes 0.8 r_f before 5000 steady crossings at every fill tried (0.15, 0.2, 0.3 m).  The
-    # paper's k_n runs beside the ten (extra B_soft*), where they complete.
+    # sits 1.24-1.29 x Eq. 8 (0.2 m fills); and a fine grain pressed onto the plate passes
+    # 0.8 r_f before 5000 steady crossings at chi_f = 0.06 in every fill tried (0.15, 0.2,
+    # 0.3 m) and at chi_f = 0.16 in a 0.15 m fill.  The paper's k_n runs beside the ten
+    # (extra B_soft*), where they complete.
     # k_n x 289.4 = (rho_B / rho_A) (r_cB / r_cA)^2; k_t = 2/7 k_n; gamma_n, gamma_t x
     # sqrt(289.4) keep the restitution coefficient and the damping ratios; time step 17 x
     # shorter.
@@ -74,12 +76,12 @@ points:                         # the paper's ten: one orifice per case, its fiv
       # rate bins of 0.12 s, as for the paper's k_n (>= 60 crossings each at the pure coarse
       # grains' rate); max_time well above the longest run (pure coarse: about 12 s)
       discharge: {transient_rate_bin: 0.12, max_time: 20.0}
-      # settled at 1e-2 m g r per grain and poured at t_c / 25, as case A (session 12,
-      # README, Levers: measured at chi_f = 0.16 and 0, two seeds: fills 78-79 % cheaper, W
-      # and the profiles moved as a change of seed does; the settled bed 2.4 % taller)
+      # settled at 1e-2 m g r per grain and poured at t_c / 25 (docs/performance.md,
+      # Levers: measured at chi_f = 0.16 and 0, two seeds: fills 77-79 % cheaper, W and the
+      # profiles moved as a change of seed does; the settled bed 2.4 % taller)
       fill: {ke_threshold: 1.0e-2, dt_fraction: 0.04}
       # bulk probes every 20 ms (>= 80 samples in every steady window; the default 2 ms gave
-      # the same W at chi_f = 0.16 with the paper's k_n, README)
+      # the same W at chi_f = 0.16 with the paper's k_n, docs/performance.md)
       probes: {interval: 0.02}
 extra:                          # beside the ten, at one chi_f of case B: fill height and softness
   B_fill_high:

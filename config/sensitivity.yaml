@@ -1,4 +1,4 @@
-# What moves the flow rate: one factor at a time around a base point (README: Sensitivity).
+# What moves the flow rate: one factor at a time around a base point (docs/results.md: Sensitivity).
 #   snakemake --cores 2 sensitivity
 # Outputs under results/sensitivity/: sensitivity.nc / .csv (every quantity per level, with
 # errors, as ratios to the base point and to Eq. 8 with the paper's constants), per_run.csv,

@@ -1,6 +1,6 @@
 """Outlet and bulk estimators from a crossing log (plain numpy arrays in, dicts of arrays out).
 
-Definitions (DESIGN.md Sec. 4), for downward crossings of z = 0 inside r < R during a steady
+Definitions, for downward crossings of z = 0 inside r < R during a steady
 window of length T [s], in an annulus of area A [m^2]:
 
 * mass flux        J   = sum(m_i) / (T A)                        [kg m^-2 s^-1]

@@ -1,5 +1,5 @@
-"""The paper's own ten simulations at its scale (config/paper_points.yaml, README: "The
-paper's ten simulations"): per-run quantities, outlet-profile datasets and the point-by-point
+"""The paper's own ten simulations at its scale (config/paper_points.yaml, docs/results.md:
+"The paper's ten simulations"): per-run quantities, outlet-profile datasets and the point-by-point
 comparison with the paper.
 
 ``point_frame`` gives one row per run: W and W over Eq. 8 with the paper's constants, Omega

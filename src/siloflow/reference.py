@@ -1,4 +1,5 @@
-"""Regression references of one campaign run over several seeds (README: Constants CI can trust).
+"""Regression references of one campaign run over several seeds (docs/workflow.md:
+Regression reference of the CI campaign).
 
 From the case datasets of a campaign with seeds s_1..s_n: every constant fitted on each seed
 alone (``seed_constants``), and per constant and per run (case, chi_f, R) the mean and the

@@ -1,5 +1,5 @@
 """One factor at a time: what each engine or protocol choice does to the flow rate and the
-outlet profiles, against a base point (config/sensitivity.yaml, README: Sensitivity).
+outlet profiles, against a base point (config/sensitivity.yaml, docs/results.md: Sensitivity).
 
 Per run: the quantities of siloflow.run_quantities.  Per level (``level_table``): the weighted
 mean over seeds (siloflow.estimators.weighted_mean, the rule of every constant) and the

@@ -79,9 +79,10 @@ rule check_constants:
         "../scripts/check_constants.py"
 
 
-# The regression reference of a campaign run over several seeds (README: Constants CI can
-# trust): `snakemake --cores 2 reference --configfile config/ci.yaml config/seeds.yaml`, then
-# review and copy results/reference/*.csv to the checks.reference.dir of the campaign's file.
+# The regression reference of a campaign run over several seeds (docs/workflow.md: Regression
+# reference of the CI campaign): `snakemake --cores 2 reference --configfile config/ci.yaml
+# config/ci_reference_seeds.yaml`, then review and copy results/reference/*.csv to the
+# checks.reference.dir of the campaign's file.
 rule reference:
     input:
         datasets=expand("results/datasets/case_{case}.nc", case=CASES),
@@ -104,7 +105,7 @@ rule reference:
         "../scripts/reference.py"
 
 
-# Effective-size definitions side by side (README: Effective size): `snakemake --cores 2
+# Effective-size definitions side by side (docs/workflow.md: Effective size): `snakemake --cores 2
 # effective_size`; not part of `all`.
 rule effective_size:
     input:

@@ -1,4 +1,4 @@
-# The paper's own ten simulations at its scale (README: "The paper's ten simulations"), from
+# The paper's own ten simulations at its scale (docs/results.md: "The paper's ten simulations"), from
 # their own config file (config key paper_points_config, default config/paper_points.yaml).
 # `snakemake --cores 2 paper_points` (every run and the tables), `snakemake --cores 2
 # paper_points_ten` (the runs of `points:` alone, the paper's ten); not part of `all` (the

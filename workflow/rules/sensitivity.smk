@@ -1,4 +1,4 @@
-# Sensitivity study (README: Sensitivity): one factor at a time around a base point, from
+# Sensitivity study (docs/results.md: Sensitivity): one factor at a time around a base point, from
 # its own config file (config key sensitivity_config, default config/sensitivity.yaml).
 # `snakemake --cores 2 sensitivity`; not part of `all`.
 import yaml

@@ -24,9 +24,8 @@ executor: slurm
 jobs: 100                 # at most this many SLURM jobs queued or running at once
 latency-wait: 60          # seconds to wait for outputs to appear on a shared file system
 rerun-incomplete: true    # a job killed by SLURM (time limit, pre-emption) is rerun
-retries: 1                # ... and retried once: simulate resumes from OUT.checkpoint
-                          # (written every run.checkpoint.interval_wall_s of wall time);
-                          # fill has no checkpoint and starts again
+retries: 1                # ... and retried once: fills and runs resume from OUT.checkpoint
+                          # (written every run.checkpoint.interval_wall_s of wall time)
 
 # slurm-status-command: squeue   # clusters without accounting (see above)
 
