@@ -226,10 +226,11 @@ def test_ctrl_c_while_filling_keeps_nothing_and_says_so(tiny_spec_file, tmp_path
     assert not runner.checkpoint_path(out).exists() and not out.exists()
 
 
-def test_ctrl_c_and_sigterm_resume_to_the_same_file(tiny_spec_file, tiny_reference, tmp_path):
-    """SIGINT, then SIGTERM, during the discharge: each stops at the next chunk boundary with a
-    checkpoint there (exit 130, 143, saying what is kept); the run resumed from it, twice,
-    ends with the file of the uninterrupted run."""
+def test_ctrl_c_and_sigterm_resume_to_the_same_file(tiny_spec_file, tiny_fill_file, tiny_reference, tmp_path):
+    """SIGINT, then SIGTERM, during the discharge of a run from the shared fill: each stops at
+    the next chunk boundary with a checkpoint there (exit 130, 143, saying what is kept); the
+    run resumed from it, twice, ends with the file of the uninterrupted run (which made the
+    same fill itself)."""
     from silodem.cli import describe
     from silodem.interrupt import Interrupted
     spec = load_spec(tiny_spec_file)
@@ -237,7 +238,7 @@ def test_ctrl_c_and_sigterm_resume_to_the_same_file(tiny_spec_file, tiny_referen
     ckpt = runner.checkpoint_path(out)
     for signum, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
         with pytest.raises(Interrupted) as stop:
-            runner.run(spec, out, progress=SignalAt(20, signum))
+            runner.run(spec, out, fill_path=tiny_fill_file, progress=SignalAt(20, signum))
         text, exit_code = describe(stop.value)
         assert exit_code == code and "is kept: run the same command again to resume" in text, text
         assert ckpt.exists() and not out.exists()
@@ -262,7 +263,8 @@ def test_corrupted_checkpoint_is_named_with_what_to_do(silodem_main, tiny_spec_f
     assert f"{ckpt} is not a usable silodem checkpoint file" in line and "delete it or start afresh" in line
 
 
-def test_a_failed_checkpoint_write_keeps_the_previous_one(tiny_spec_file, tiny_reference, tmp_path, monkeypatch):
+def test_a_failed_checkpoint_write_keeps_the_previous_one(tiny_spec_file, tiny_fill_file, tiny_reference, tmp_path,
+                                                          monkeypatch):
     """A checkpoint that cannot be written (ENOSPC raised half-way through the write) warns
     and keeps the previous one intact, with no temporary file left; the run stopped after it
     names that checkpoint, and resumed from it ends with the uninterrupted file.  (The real
@@ -275,7 +277,7 @@ def test_a_failed_checkpoint_write_keeps_the_previous_one(tiny_spec_file, tiny_r
     out = tmp_path / "r.nc"
     ckpt = runner.checkpoint_path(out)
     with pytest.raises(Interrupted):
-        runner.run(spec, out, progress=SignalAt(20))
+        runner.run(spec, out, fill_path=tiny_fill_file, progress=SignalAt(20))
     first = ckpt.read_bytes()
     real_dump = state.dump
 

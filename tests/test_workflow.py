@@ -56,18 +56,19 @@ def test_a_configfile_replaces_the_blocks_it_names(tmp_path):
     assert jobs["simulate"] == n_a and jobs["aggregate"] == 1, jobs
 
 
-@pytest.mark.parametrize("study, key", [("sensitivity", "sensitivity_config"), ("paper_points", "paper_points_config")])
-def test_a_broken_study_config_fails_its_own_targets_only(study, key, tmp_path):
-    """A study config that does not validate leaves the default target planned as before; its
-    own target fails with the file and the offending key named."""
+def test_broken_study_configs_fail_their_own_targets_only(tmp_path):
+    """With both study configs unusable (an unknown key), the default target is planned as
+    before; each study's own target fails with the file and the offending key named."""
     work = copy_checkout(tmp_path)
     (work / "broken.yaml").write_text("seeds: [1]\ncolour: red\n")
-    jobs = planned_jobs(work, "--config", f"{key}=broken.yaml")
-    assert jobs["simulate"] >= 1 and not {f"{study}_fill", f"{study}_run"} & set(jobs), jobs
-    res = snakemake("-n", "--cores", "1", study, "--config", f"{key}=broken.yaml", cwd=work, timeout=300)
-    assert res.returncode != 0
-    out = res.stdout + res.stderr
-    assert "config broken.yaml cannot be used" in out and "colour" in out, out[-3000:]
+    broken = ("--config", "sensitivity_config=broken.yaml", "paper_points_config=broken.yaml")
+    jobs = planned_jobs(work, *broken)
+    assert jobs["simulate"] >= 1 and not {"sensitivity_run", "paper_points_run"} & set(jobs), jobs
+    for study, name in (("sensitivity", "sensitivity study"), ("paper_points", "paper points")):
+        res = snakemake("-n", "--cores", "1", study, *broken, cwd=work, timeout=300)
+        assert res.returncode != 0
+        out = res.stdout + res.stderr
+        assert f"the {name} config broken.yaml cannot be used" in out and "colour" in out, out[-3000:]
 
 
 def test_default_campaign_covers_the_papers_sweep():
