@@ -55,8 +55,9 @@ class _Work:
     state: object = None
     saved: float | None = None
 
-    def save(self, obj=None) -> None:
-        save_state(self.checkpoint, self.kind, self.digest, self.state if obj is None else obj)
+    def save(self) -> None:
+        """Write ``state`` to the checkpoint."""
+        save_state(self.checkpoint, self.kind, self.digest, self.state)
 
 
 def _prepare(out: pathlib.Path, what: str, spec: RunSpec, fresh: bool, more=()) -> pathlib.Path:

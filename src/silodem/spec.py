@@ -242,10 +242,7 @@ def _deep_update(a: dict, b: dict) -> dict:
 
 def _number(values, key, low=None, high=None, low_open=True, integer=False):
     """Check values[key] (dotted path) is a number in range; returns it as float/int."""
-    node = values
-    *parents, leaf = key.split(".")
-    for p in parents:
-        node = node[p]
+    node, leaf = _node(values, key)
     v = node[leaf]
     kind = "an integer" if integer else "a number"
     if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not float(v).is_integer()):

@@ -78,6 +78,40 @@ class Simulations:
     run_constraints: dict = field(default_factory=dict)
 
 
+def named_simulations(prefix, folder, runs, fill_of_run, fill_names, study_config, priority=0):
+    """The Simulations of a study whose runs are named (``runs``: {name: row with 'spec'}),
+    under ``folder``: rules PREFIX_fill and PREFIX_run, files fills/NAME.fill and
+    runs/NAME.nc, logs and benchmarks per rule; ``fill_names``: the names of the fills made."""
+    def spec(w):
+        return runs[w.name]["spec"]
+    return Simulations(
+        fill_rule=f"{prefix}_fill", run_rule=f"{prefix}_run",
+        fill_file=f"{folder}/fills/{{name}}.fill", run_file=f"{folder}/runs/{{name}}.nc",
+        fill_log=f"{folder}/logs/fill/{{name}}.log", run_log=f"{folder}/logs/run/{{name}}.log",
+        fill_benchmark=f"{folder}/benchmarks/fill/{{name}}.tsv",
+        run_benchmark=f"{folder}/benchmarks/run/{{name}}.tsv",
+        fill_spec=spec, run_spec=spec, fill_of_run=fill_of_run,
+        threads=study_config["threads_per_simulation"], resources=study_config["resources"],
+        priority=priority, fill_constraints=dict(name="|".join(sorted(fill_names))),
+        run_constraints=dict(name="|".join(sorted(runs))))
+
+
+def load_study(name, config_file, schema, table):
+    """(study config, {run name: row of ``table(config)``}, None) of a study's config file,
+    validated against ``schema``; or (None, None, the failing input function of
+    study_config_error) when the file cannot be used."""
+    import yaml
+    from snakemake.utils import validate as validate_study
+
+    try:
+        with open(config_file) as f:
+            study = yaml.safe_load(f)
+        validate_study(study, schema)
+        return study, {r["name"]: r for r in table(study)}, None
+    except (OSError, yaml.YAMLError, WorkflowError, ValueError) as exc:
+        return None, None, study_config_error(name, config_file, exc)
+
+
 def study_config_error(name, config_file, exc):
     """The one-line error of a study whose config cannot be used: raised by the study's
     target rule when it is asked for, so that it never blocks another target."""

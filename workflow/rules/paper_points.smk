@@ -4,19 +4,11 @@
 # paper_points_ten` (the runs of `points:` alone, the paper's ten); not part of `all` (the
 # figures overlay the shipped reduction in reference/paper_points/, config key
 # paper_points_reference).
-import yaml
-from snakemake.utils import validate as _validate
 from siloflow.studies import paper_points_priorities, paper_points_table
 
 PP_CONFIG_FILE = config.get("paper_points_config", "config/paper_points.yaml")
-try:
-    with open(PP_CONFIG_FILE) as _f:
-        PP = yaml.safe_load(_f)
-    _validate(PP, "../schemas/paper_points.schema.yaml")
-    PP_RUNS = {r["name"]: r for r in paper_points_table(PP)}
-    PP_ERROR = None
-except (OSError, yaml.YAMLError, WorkflowError, ValueError) as _exc:
-    PP_ERROR = study_config_error("paper points", PP_CONFIG_FILE, _exc)
+PP, PP_RUNS, PP_ERROR = load_study("paper points", PP_CONFIG_FILE, "../schemas/paper_points.schema.yaml",
+                                   paper_points_table)
 
 if PP_ERROR is None:
     PP_DIR = PP.get("results_dir", "results/paper_points")
@@ -25,17 +17,8 @@ if PP_ERROR is None:
     # the longest chains (fill, then discharge) first: on two cores the campaign then ends with
     # the short case-B runs, not with a 40-minute discharge started last
     PP_PRIORITY = paper_points_priorities(list(PP_RUNS.values()))
-    _names = dict(name="|".join(sorted(PP_RUNS)))
-    SIMULATIONS.append(Simulations(
-        fill_rule="paper_points_fill", run_rule="paper_points_run",
-        fill_file=f"{PP_DIR}/fills/{{name}}.fill", run_file=f"{PP_DIR}/runs/{{name}}.nc",
-        fill_log=f"{PP_DIR}/logs/fill/{{name}}.log", run_log=f"{PP_DIR}/logs/run/{{name}}.log",
-        fill_benchmark=f"{PP_DIR}/benchmarks/fill/{{name}}.tsv",
-        run_benchmark=f"{PP_DIR}/benchmarks/run/{{name}}.tsv",
-        fill_spec=lambda w: PP_RUNS[w.name]["spec"], run_spec=lambda w: PP_RUNS[w.name]["spec"],
-        fill_of_run=f"{PP_DIR}/fills/{{name}}.fill", threads=PP["threads_per_simulation"],
-        resources=PP["resources"], priority=lambda w: PP_PRIORITY[w.name],
-        fill_constraints=_names, run_constraints=_names))
+    SIMULATIONS.append(named_simulations("paper_points", PP_DIR, PP_RUNS, f"{PP_DIR}/fills/{{name}}.fill", PP_RUNS,
+                                         PP, priority=lambda w: PP_PRIORITY[w.name]))
 
     PP_GROUPS = list(dict.fromkeys(r["group"] for r in PP_RUNS.values()))
 

@@ -1,34 +1,18 @@
 # Sensitivity study (docs/results.md: Sensitivity): one factor at a time around a base point, from
 # its own config file (config key sensitivity_config, default config/sensitivity.yaml).
 # `snakemake --cores 2 sensitivity`; not part of `all`.
-import yaml
-from snakemake.utils import validate as _validate
 from siloflow.studies import sensitivity_table
 
 SENS_CONFIG_FILE = config.get("sensitivity_config", "config/sensitivity.yaml")
-try:
-    with open(SENS_CONFIG_FILE) as _f:
-        SENS = yaml.safe_load(_f)
-    _validate(SENS, "../schemas/sensitivity.schema.yaml")
-    SENS_RUNS = {r["name"]: r for r in sensitivity_table(SENS)}
-    SENS_ERROR = None
-except (OSError, yaml.YAMLError, WorkflowError, ValueError) as _exc:
-    SENS_ERROR = study_config_error("sensitivity study", SENS_CONFIG_FILE, _exc)
+SENS, SENS_RUNS, SENS_ERROR = load_study("sensitivity study", SENS_CONFIG_FILE, "../schemas/sensitivity.schema.yaml",
+                                         sensitivity_table)
 
 if SENS_ERROR is None:
     SENS_DIR = SENS.get("results_dir", "results/sensitivity")
-    SIMULATIONS.append(Simulations(
-        fill_rule="sensitivity_fill", run_rule="sensitivity_run",
-        fill_file=f"{SENS_DIR}/fills/{{name}}.fill", run_file=f"{SENS_DIR}/runs/{{name}}.nc",
-        fill_log=f"{SENS_DIR}/logs/fill/{{name}}.log", run_log=f"{SENS_DIR}/logs/run/{{name}}.log",
-        fill_benchmark=f"{SENS_DIR}/benchmarks/fill/{{name}}.tsv",
-        run_benchmark=f"{SENS_DIR}/benchmarks/run/{{name}}.tsv",
-        fill_spec=lambda w: SENS_RUNS[w.name]["spec"], run_spec=lambda w: SENS_RUNS[w.name]["spec"],
-        fill_of_run=lambda w: f"{SENS_DIR}/fills/{SENS_RUNS[w.name]['fill']}.fill",
-        threads=SENS["threads_per_simulation"], resources=SENS["resources"],
-        # runs that differ only in discharge rules share the fill of the first of them
-        fill_constraints=dict(name="|".join(sorted({r["fill"] for r in SENS_RUNS.values()}))),
-        run_constraints=dict(name="|".join(sorted(SENS_RUNS)))))
+    # runs that differ only in discharge rules share the fill of the first of them
+    SIMULATIONS.append(named_simulations(
+        "sensitivity", SENS_DIR, SENS_RUNS, lambda w: f"{SENS_DIR}/fills/{SENS_RUNS[w.name]['fill']}.fill",
+        {r["fill"] for r in SENS_RUNS.values()}, SENS))
 
     rule sensitivity_table:
         input:
