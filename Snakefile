@@ -50,4 +50,5 @@ rule all:
         rules.figures.input,
         rules.check_constants.output if "checks" in config else [],
         rules.paper_points_comparison.output if config.get("paper_points_reference") else [],
+        rules.reproduction.output,
     default_target: True

@@ -52,3 +52,7 @@ resources:
 # reduction (rebuild it with `snakemake --cores 2 paper_points` and point this key at
 # results/paper_points to use your own), or null for none.
 paper_points_reference: reference/paper_points
+# The relative seed scatter that the reproduction table (results/reproduction.csv) adds to a
+# single seed's block errors: the CI campaign's eight seeds (reference/ci_seeds/), the
+# nearest measured stand-in for this campaign's one seed; null for block errors only.
+reproduction_seed_reference: reference/ci_seeds

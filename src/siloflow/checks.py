@@ -84,16 +84,23 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
     return out
 
 
-def w_increases_with_chi_f(per_run: pd.DataFrame, max_drop: float = 2.0) -> Check:
-    """At every R of every case, W (seed mean) does not decrease from one chi_f to the next by
-    more than ``max_drop`` combined standard errors."""
+def w_steps(per_run: pd.DataFrame):
+    """(smallest step, case, R) of W (seed mean) from one chi_f to the next at every R of every
+    case, in combined standard errors (negative: W falls), or None where no R has two chi_f."""
     worst = None
     for (case, R), g in per_run.groupby(["case", "R"]):
         g = g.groupby("chi_f").agg(W=("W", "mean"), W_err=("W_err", "mean")).sort_index()
         g = g[np.isfinite(g.W) & np.isfinite(g.W_err)]
         drop = g.W.diff().values[1:] / np.hypot(g.W_err.values[1:], g.W_err.values[:-1])
         if drop.size and (worst is None or drop.min() < worst[0]):
-            worst = (float(drop.min()), case, R)
+            worst = (float(drop.min()), case, float(R))
+    return worst
+
+
+def w_increases_with_chi_f(per_run: pd.DataFrame, max_drop: float = 2.0) -> Check:
+    """At every R of every case, W (seed mean) does not decrease from one chi_f to the next by
+    more than ``max_drop`` combined standard errors."""
+    worst = w_steps(per_run)
     subject = "W increases with chi_f"
     if worst is None:
         return Check(False, subject, ": not checked, no orifice radius has steady runs at two chi_f")
@@ -101,23 +108,24 @@ def w_increases_with_chi_f(per_run: pd.DataFrame, max_drop: float = 2.0) -> Chec
                                                  f"R = {worst[2]:g} m), must be > {-max_drop:g}")
 
 
-def velocity_profiles_collapse(constants: dict, max_spread: float) -> Check:
-    """The largest constant of quantity velocity_spread (one per case) is at most ``max_spread``."""
+def velocity_profiles_collapse(constants: dict, max_spread) -> Check:
+    """The constant of quantity velocity_spread of each case is at most ``max_spread``: one
+    number for every case, or {case: number}; a case without a spread fails."""
     spreads = {v["case"]: v["value"] for v in constants.values() if v.get("quantity") == "velocity_spread"}
-    worst = max(spreads.values()) if spreads else math.nan
-    return Check(bool(np.isfinite(worst) and worst <= max_spread), "scaled velocity profiles collapse",
-                 f": spreads {spreads}, must be <= {max_spread}")
+    limits = max_spread if isinstance(max_spread, dict) else {case: max_spread for case in spreads}
+    ok = bool(limits) and all(case in spreads and np.isfinite(spreads[case]) and spreads[case] <= limit
+                              for case, limit in limits.items())
+    shown = ", ".join(f"{case} {spreads.get(case, math.nan):.4f} (<= {limit:g})" for case, limit in sorted(limits.items()))
+    return Check(ok, "scaled velocity profiles collapse", f": spreads {shown or '-'}")
 
 
-def fine_fraction_uniform(datasets: dict, max_pull: float, cases: list) -> Check:
-    """The largest |f - n_f| / sigma of the fine fraction of any annulus with >= 20 crossings
-    against the bulk number fraction, over the annuli inside r = R - r_c of ``cases``, is at
-    most ``max_pull``.  A coarse grain's centre cannot cross within r_c of the rim (it would
-    overlap it), so that band holds fines only by geometry, not by segregation, and the
-    interior is depleted in turn where the band is a large part of the orifice (case B);
-    every case's largest pulls, inside and in the rim band, are reported.  A case without an
-    annulus to check fails."""
-    worst, shown = {}, []
+def fine_fraction_pulls(datasets: dict) -> dict:
+    """{(case, 'inside' or 'rim'): largest |f - n_f| / sigma} of the fine fraction f of any
+    annulus with >= 20 crossings against the bulk number fraction n_f, inside r = R - r_c and
+    in the rim band beyond it.  A coarse grain's centre cannot cross within r_c of the rim (it
+    would overlap it), so that band holds fines only by geometry, not by segregation, and the
+    interior is depleted in turn where the band is a large part of the orifice (case B)."""
+    worst = {}
     for case, ds in sorted(datasets.items()):
         nf, f, n = ds.fine_number_fraction, ds.fine_fraction, ds.n_crossings_f
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -127,7 +135,15 @@ def fine_fraction_uniform(datasets: dict, max_pull: float, cases: list) -> Check
         for where_name, where in (("inside", inside), ("rim", ~inside)):
             if np.isfinite(pull.where(where)).any():
                 worst[case, where_name] = float(pull.where(where).max())
-                shown.append(f"{case} {where_name} {worst[case, where_name]:.2f}")
+    return worst
+
+
+def fine_fraction_uniform(datasets: dict, max_pull: float, cases: list) -> Check:
+    """The largest pull of the fine fraction (``fine_fraction_pulls``) inside r = R - r_c of
+    ``cases`` is at most ``max_pull``; every case's largest pulls, inside and in the rim band,
+    are reported.  A case without an annulus to check fails."""
+    worst = fine_fraction_pulls(datasets)
+    shown = [f"{case} {where} {p:.2f}" for (case, where), p in worst.items()]
     inner = [worst[c, "inside"] for c in cases if (c, "inside") in worst]
     unchecked = [c for c in cases if (c, "inside") not in worst]
     missing = (f"; no annulus with >= 20 crossings inside r = R - r_c in case(s) {', '.join(unchecked)}"

@@ -1,8 +1,10 @@
 """Command line: ``siloflow predict`` (the flow rate of a mixture through an orifice from a
 results folder's fitted constants or the paper's; siloflow.predict) and ``siloflow
 compare-points`` (two paper-points tables of the same runs, run by run:
-siloflow.paper_points.protocol_comparison) and ``siloflow points-table`` (the README's
-point-by-point table of a paper-points table, Markdown: siloflow.paper_points.markdown_table).
+siloflow.paper_points.protocol_comparison), ``siloflow points-table`` (the README's
+point-by-point table of a paper-points table, Markdown: siloflow.paper_points.markdown_table)
+and ``siloflow reproduction-table`` (the README's reproduction table of a reproduction.csv:
+siloflow.reproduction.markdown_table).
 
 Bad input ends in one line ``siloflow: error: ...`` and exit code 2; warnings (an R' outside
 the fitted range) go to stderr as ``siloflow: warning: ...``.
@@ -48,7 +50,23 @@ def _parser():
     t.add_argument("points", help="points.csv of a paper-points reduction")
     t.add_argument("--config", metavar="YAML",
                    help="the paper-points config that made it (default: config.yaml beside POINTS)")
+    r = sub.add_parser("reproduction-table", help="the README's reproduction table (Markdown) of a reproduction.csv",
+                       description="One Markdown line per claim of the paper in REPRODUCTION (results/"
+                                   "reproduction.csv): the paper's value, the default campaign's and the ten "
+                                   "points', the verdict; the reasons below.")
+    r.add_argument("reproduction", help="reproduction.csv (rule reproduction)")
     return ap
+
+
+def _reproduction_table(args) -> int:
+    from .reproduction import markdown_table, read_frame
+    try:
+        text = markdown_table(read_frame(args.reproduction))
+    except (OSError, ValueError, KeyError) as exc:
+        print(f"siloflow: error: reproduction-table: {exc}", file=sys.stderr)
+        return 2
+    print(text, end="")
+    return 0
 
 
 def _points_table(args) -> int:
@@ -109,6 +127,8 @@ def main(argv=None) -> int:
         return _compare_points(args)
     if args.command == "points-table":
         return _points_table(args)
+    if args.command == "reproduction-table":
+        return _reproduction_table(args)
     mixture = (args.r_fine, args.r_coarse, args.density, args.chi_f, args.orifice_radius)
     try:
         if args.paper:

@@ -90,6 +90,18 @@ def reference_tables(per_seed: pd.DataFrame, per_run: pd.DataFrame, names) -> di
                 mean_ratio=mean_ratio_reference(per_run, flows))
 
 
+def seed_scatter(constants: pd.DataFrame, flow_rates: pd.DataFrame) -> dict:
+    """{quantity: relative SD of one seed} of a seed reference (its constants.csv and
+    flow_rates.csv tables): each constant's sd / |mean|, and 'W' the median over the runs of
+    W_sd / W_mean."""
+    out = {r.name: abs(r.sd / r.mean) for r in constants.itertuples() if r.mean != 0 and np.isfinite(r.sd)}
+    rel = (flow_rates.W_sd / flow_rates.W_mean).to_numpy(float)
+    rel = rel[np.isfinite(rel)]
+    if rel.size:
+        out["W"] = float(np.median(rel))
+    return out
+
+
 def leave_one_out(per_seed: pd.DataFrame, per_run: pd.DataFrame, names, k: float) -> pd.DataFrame:
     """The bands' false alarms, measured: for each seed, the reference of the other seeds and
     checks.check_reference of this seed's constants and runs against it.  Rows (seed, n_checks,

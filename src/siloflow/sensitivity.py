@@ -8,12 +8,14 @@ relative change against the base point, level / base - 1, with the errors of bot
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pandas as pd
 import xarray as xr
 
 from .estimators import weighted_mean
+from .paper_points import fill_overlaps
 from .run_quantities import EXTRA, QUANTITIES, run_quantities
 
 
@@ -21,12 +23,16 @@ def level_table(runs: list[dict], factors: dict, dr_fraction: float = 1.0, block
     """Dataset on dims (level, seed) from the runs of a sensitivity campaign.
 
     runs: dicts of factor, level, seed, path (siloflow.studies.sensitivity_table plus the run
-    file); factors: the config's factors ({name: {label, base, levels}}).  Levels are the base
+    file) and optionally fill (its fill file, for the settled fill's largest pair overlap over
+    the smaller radius, ``fill_overlap_max``; NaN without it); factors: the config's factors ({name: {label, base, levels}}).  Levels are the base
     point ('base') then every factor's levels in config order.  Variables: each quantity
     q (QUANTITIES, EXTRA) and q_err (seed mean), q_rel and q_rel_err (level / base - 1),
     q_run and q_run_err (per seed); n_particles, wall_clock_s (per run, fill included), status.
     """
     per = {(r["factor"], r["level"], r["seed"]): run_quantities(r["path"], dr_fraction, blocks) for r in runs}
+    for r in runs:
+        overlap = fill_overlaps(r["fill"])["fill_overlap_max"] if r.get("fill") else math.nan
+        per[(r["factor"], r["level"], r["seed"])]["meta"]["fill_overlap_max"] = overlap
     seeds = sorted({r["seed"] for r in runs})
     keys = [("base", "base")] + [(f, str(lv)) for f, spec in factors.items() for lv in spec["levels"]]
     names = ["base" if f == "base" else f"{f}: {lv}" for f, lv in keys]
@@ -52,7 +58,8 @@ def level_table(runs: list[dict], factors: dict, dr_fraction: float = 1.0, block
         data[q + "_rel_err"] = ("level", rel_err, {"units": "1", "long_name": f"standard error of {q}_rel"})
         data[q + "_run"] = (("level", "seed"), val, {"units": units, "long_name": f"{label} per run"})
         data[q + "_run_err"] = (("level", "seed"), err, {"units": units, "long_name": f"standard error of {q}_run"})
-    for key, units in (("n_particles", "1"), ("wall_clock_s", "s"), ("fill_bulk_volume_fraction", "1")):
+    for key, units in (("n_particles", "1"), ("wall_clock_s", "s"), ("fill_bulk_volume_fraction", "1"),
+                       ("fill_overlap_max", "1")):
         data[key] = (("level", "seed"), grid(lambda p: p["meta"][key]), {"units": units, "long_name": key.replace("_", " ")})
     data["status"] = (("level", "seed"), grid(lambda p: p["meta"]["status"], "", str), {"long_name": "run status"})
     ds = xr.Dataset(data, coords={
@@ -80,6 +87,7 @@ def level_frame(ds: xr.Dataset) -> pd.DataFrame:
             cols[q + suffix] = ds[q + suffix].values
     cols["n_particles"] = ds.n_particles.max("seed").values
     cols["fill_bulk_volume_fraction"] = ds.fill_bulk_volume_fraction.mean("seed").values
+    cols["fill_overlap_max"] = ds.fill_overlap_max.max("seed").values
     cols["wall_clock_s"] = ds.wall_clock_s.sum("seed").values
     return pd.DataFrame(cols)
 
@@ -92,7 +100,8 @@ def run_frame(ds: xr.Dataset) -> pd.DataFrame:
             row = dict(level=name, factor=str(ds.factor.values[i]), level_value=str(ds.level_value.values[i]),
                        seed=int(seed), status=str(ds.status.values[i, j]),
                        n_particles=ds.n_particles.values[i, j], wall_clock_s=ds.wall_clock_s.values[i, j],
-                       fill_bulk_volume_fraction=ds.fill_bulk_volume_fraction.values[i, j])
+                       fill_bulk_volume_fraction=ds.fill_bulk_volume_fraction.values[i, j],
+                       fill_overlap_max=ds.fill_overlap_max.values[i, j])
             for q in (*QUANTITIES, *EXTRA):
                 row[q], row[q + "_err"] = ds[q + "_run"].values[i, j], ds[q + "_run_err"].values[i, j]
             rows.append(row)

@@ -94,3 +94,29 @@ rule paper_points_comparison:
         mem_mb=1000,
     script:
         "../scripts/paper_points_comparison.py"
+
+
+# Does it reproduce the paper?  One row per claim (siloflow.reproduction): the default
+# campaign's and the ten points' values beside the paper's, with a verdict; the relative seed
+# scatter of one run comes from a seed reference (config key reproduction_seed_reference).
+SEED_REFERENCE = config.get("reproduction_seed_reference")
+
+
+rule reproduction:
+    input:
+        **ANALYSIS,
+        effective=rules.effective_size.output.table,
+        seed_reference=[f"{SEED_REFERENCE}/{t}.csv" for t in ("constants", "flow_rates")] if SEED_REFERENCE else [],
+        **PP_INPUT,
+    output:
+        table=report("results/reproduction.csv", caption="../report/reproduction.rst", category="Constants"),
+        markdown="results/reproduction.md",
+    params:
+        analysis_version=ANALYSIS_VERSION,
+    log:
+        "results/logs/reproduction.log",
+    resources:
+        runtime=5,
+        mem_mb=2000,
+    script:
+        "../scripts/reproduction.py"

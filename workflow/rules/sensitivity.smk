@@ -17,6 +17,7 @@ if SENS_ERROR is None:
     rule sensitivity_table:
         input:
             runs=[f"{SENS_DIR}/runs/{name}.nc" for name in SENS_RUNS],
+            fills=[f"{SENS_DIR}/fills/{r['fill']}.fill" for r in SENS_RUNS.values()],
         output:
             dataset=f"{SENS_DIR}/sensitivity.nc",
             table=report(f"{SENS_DIR}/sensitivity.csv", caption="../report/sensitivity_table.rst", category="Sensitivity"),

@@ -87,7 +87,16 @@ properties:
         additionalProperties: false
         properties:
           w_increases_with_chi_f: {type: boolean}
-          max_velocity_spread: {type: number, minimum: 0}
+          max_velocity_spread:
+            description: "largest spread of V_c / sqrt(2 g R) across chi_f: one number, or one per case"
+            oneOf:
+              - {type: number, minimum: 0}
+              - type: object
+                additionalProperties: false
+                minProperties: 1
+                properties:
+                  A: {type: number, minimum: 0}
+                  B: {type: number, minimum: 0}
           fine_fraction_max_pull: {type: number, minimum: 0}
           fine_fraction_cases:
             type: array
@@ -104,4 +113,7 @@ properties:
   paper_points_reference:
     type: [string, "null"]
     description: folder of the paper points overlaid on Figs. 2, 5-8 (points.csv, points_A.nc, points_B.nc); null for none
+  reproduction_seed_reference:
+    type: [string, "null"]
+    description: "seed reference (constants.csv, flow_rates.csv) whose relative seed scatter the reproduction table adds to one seed's errors; null for block errors only"
 required: [campaign, seeds, threads_per_simulation, run, analysis, engine, resources]

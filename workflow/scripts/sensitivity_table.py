@@ -7,7 +7,7 @@ from siloflow import sensitivity
 
 with logged(snakemake.log[0]) as log:
     logging.basicConfig(stream=log, level=logging.INFO, format="%(asctime)s %(message)s")
-    runs = [dict(r, path=p) for r, p in zip(snakemake.params.runs, snakemake.input.runs)]
+    runs = [dict(r, path=p, fill=f) for r, p, f in zip(snakemake.params.runs, snakemake.input.runs, snakemake.input.fills)]
     a = snakemake.params.analysis
     ds = sensitivity.level_table(runs, snakemake.params.factors, a["annulus_width_over_r_fine"], a["blocks"])
     study = {"factors": snakemake.params.factors, "analysis": a}
