@@ -13,9 +13,11 @@ campaign:
     fill_height: 0.08
     chi_f: [0.0, 0.16]
     orifice_radius: [0.0625, 0.075, 0.0875]
-    run:                      # as config/config.yaml's case B
-      discharge: {transient_time: 0.15, max_time: 5.0}
-      checks: {max_overlap_fraction: 0.8}
+    run:                      # config/config.yaml's case-B grains and protocol
+      contact: {kn: 200000.0, kt: 57142.857, gamma_n: 0.3, gamma_t: 0.2}
+      fill: {ke_threshold: 1.0e-2, dt_fraction: 0.04}
+      probes: {interval: 0.02}
+      discharge: {transient_time: 0.3, max_time: 3.0}
 seeds: [1]
 threads_per_simulation: 1
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
@@ -46,7 +48,7 @@ checks:
     # correlated and scatter over seeds by 10 % and 19 % with outliers (leaving seed 8 out, it
     # fails both at 4 SD); their combination, the flow rate, is checked through W itself.
     constants: [velocity_exponent, gamma, Omega, beverloo_C, beverloo_k, phi_B_mean, eq8_rms_deviation,
-                bulk_check_rms, W_ratio_fine_over_coarse_A]
+                bulk_check_rms, W_ratio_fine_over_coarse_A, velocity_spread_A, velocity_spread_B]
 resources:
   simulate_runtime_min: 30
   simulate_mem_mb: 2000

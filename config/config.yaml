@@ -3,24 +3,30 @@
 # each, orifice radii spanning R' = R / r_e from 4 to 15 (Figs. 4, 7, 8).
 campaign:
   A:                          # glass, r_f = 1.0 mm, r_c = 1.5 mm
-    silo_radius: 0.027        # m (paper: larger; >= 2.1 R here)
-    fill_height: 0.035        # m (3,400-11,500 grains; paper: >= 4 silo diameters)
+    silo_radius: 0.027        # m (R_S = 2.16 R at the largest R; the sensitivity study: 2.16-5 R
+                              # move W by < 3.5 %)
+    fill_height: 0.035        # m (0.65 silo diameters, 3,400-11,500 grains; the sensitivity study:
+                              # 0.65-3 diameters move W by < 3 %)
     chi_f: [0.0, 0.25, 0.5, 0.75, 1.0]
-    orifice_radius: [0.0065, 0.0085, 0.0105, 0.0125]
-  B:                          # 10 g/cm^3, r_f = 5 mm, r_c = 12.5 mm
-    silo_radius: 0.25
-    fill_height: 0.1          # m (1,400 grains for chi_f = 0 to 22,500 for chi_f = 1; taller
-                              # fills of these soft heavy grains overlap > r_f/2 at the floor)
+    orifice_radius: [0.0085, 0.0105, 0.0125]   # R' = 5.7-12.5
+  B:                          # 10 g/cm^3, r_f = 5 mm, r_c = 12.5 mm: the paper's grains, stiffened
+    silo_radius: 0.161        # m: R_S = 2.15 R at R = 75 mm, the paper's silo (config/paper_points.yaml)
+    fill_height: 0.15         # m (900 grains for chi_f = 0 to 14,000 for chi_f = 1; W the same at
+                              # 0.15-0.3 m, config/stiffness.yaml)
     chi_f: [0.0, 0.02, 0.06, 0.16, 1.0]
-    # R <= 75 mm keeps the orifice diameter below 1.5 fill heights; at R = 100 mm (D = 2 H)
-    # the outlet velocity profile flattened (a shallow bed, not a silo flow)
-    orifice_radius: [0.05, 0.0625, 0.075]
+    orifice_radius: [0.05, 0.0625, 0.075]      # R' = 4-15
     run:
-      discharge: {transient_time: 0.15, max_time: 5.0}   # heavier, larger grains: slower
-      # The paper's k_n = 2000 N/m is soft for these grains (k_n d / (m g) ~ 60 for coarse):
-      # a fine grain pressed by coarse ones against the floor or near the orifice overlaps by
-      # up to 0.55-0.65 r_f (measured), so the blow-up guard is raised for case B only.
-      checks: {max_overlap_fraction: 0.8}
+      # k_n, k_t x 100 and gamma_n, gamma_t x 10 (the restitution coefficient and the damping
+      # ratios kept): the smallest factor measured at which W, phi_B and V_c / sqrt(2 g R) are
+      # those of grains as stiff as case A's (x 289.4) within one seed's scatter; at the paper's
+      # k_n = 2000 N/m these grains compress beyond random close packing (docs/results.md,
+      # Case B's grains; config/stiffness.yaml measures the factor)
+      contact: {kn: 200000.0, kt: 57142.857, gamma_n: 0.3, gamma_t: 0.2}
+      fill: {ke_threshold: 1.0e-2, dt_fraction: 0.04}   # the ten points' case-B fill settings
+      probes: {interval: 0.02}
+      # the crossing rate reaches its steady level within 0.3 s (binned rates of the stiffness
+      # study's runs); the slow small orifices stop at 3 s of flow
+      discharge: {transient_time: 0.3, max_time: 3.0}
 seeds: [1]
 threads_per_simulation: 1
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
@@ -52,7 +58,8 @@ resources:
 # reduction (rebuild it with `snakemake --cores 2 paper_points` and point this key at
 # results/paper_points to use your own), or null for none.
 paper_points_reference: reference/paper_points
-# The relative seed scatter that the reproduction table (results/reproduction.csv) adds to a
-# single seed's block errors: the CI campaign's eight seeds (reference/ci_seeds/), the
-# nearest measured stand-in for this campaign's one seed; null for block errors only.
-reproduction_seed_reference: reference/ci_seeds
+# The relative seed scatter that the claim checks (W against chi_f) and the reproduction table
+# (results/reproduction.csv) add to a single seed's block errors: the CI campaign's eight seeds
+# (reference/ci_seeds/), the nearest measured stand-in for this campaign's one seed; null for
+# block errors only.
+seed_scatter_reference: reference/ci_seeds

@@ -26,12 +26,12 @@ factors:
     levels:
       "100": {contact: {kn: 200000.0, kt: 57142.857, gamma_n: 0.3, gamma_t: 0.2}}
       "30": {contact: {kn: 60000.0, kt: 17142.857, gamma_n: 0.164317, gamma_t: 0.109545}}
-  fill_height:                  # at f = 30, the default campaign's case B grains
-    label: fill height at f = 30 [m]
+  fill_height:                  # at f = 100, the default campaign's case-B grains
+    label: fill height at f = 100 [m]
     base: "0.2 (f = 289.4)"
     levels:
-      "0.15": &f30 {contact: {kn: 60000.0, kt: 17142.857, gamma_n: 0.164317, gamma_t: 0.109545}, fill_height: 0.15}
-      "0.3": {<<: *f30, fill_height: 0.3}
+      "0.15": &f100 {contact: {kn: 200000.0, kt: 57142.857, gamma_n: 0.3, gamma_t: 0.2}, fill_height: 0.15}
+      "0.3": {<<: *f100, fill_height: 0.3}
 analysis:
   annulus_width_over_r_fine: 1.0
   blocks: 10

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import ROOT, copy_checkout, planned_jobs, snakemake
 
-RULES = ("fill", "simulate", "aggregate", "fit", "contact_properties",
+RULES = ("fill", "simulate", "aggregate", "fit", "contact_properties", "effective_size", "reproduction",
          "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8")
 
 
@@ -161,7 +161,7 @@ def _run_checker(tmp_path, constants, bands):
         __getattr__ = dict.__getitem__
     ns = types.SimpleNamespace
     job = ns(input=ns(constants=str(tmp_path / "constants.json"), per_run=str(tmp_path / "per_run.csv"),
-                      datasets=[], reference=[]),
+                      datasets=[], reference=[], seed_scatter=[]),
              params=Params(bands=bands, claims={}, band_sd=None), log=[str(tmp_path / "check.log")],
              output=ns(report=str(tmp_path / "check.txt")))
     try:
@@ -169,6 +169,26 @@ def _run_checker(tmp_path, constants, bands):
     except SystemExit as exc:
         return exc
     return None
+
+
+def test_w_step_check_counts_the_seed_scatter():
+    """W falling by 1 % between two chi_f with block errors of 0.2 % is a 3.5 sigma drop, a FAIL
+    on block errors alone; with a seed scatter of 2 % (one seed's W) it is -0.35 sigma, a PASS;
+    and the claim of velocity collapse holds each case to its own limit."""
+    import pandas as pd
+    from siloflow.checks import velocity_profiles_collapse, w_increases_with_chi_f
+    per_run = pd.DataFrame({"case": ["B", "B"], "R": [0.075] * 2, "chi_f": [0.0, 0.02], "seed": [1, 1],
+                            "W": [40.0, 39.6], "W_err": [0.08, 0.08]})
+    strict = w_increases_with_chi_f(per_run)
+    assert not strict.passed and "smallest step -3.54 sigma" in strict.line()
+    loose = w_increases_with_chi_f(per_run, seed_scatter=0.02)
+    assert loose.passed and "smallest step -0.35 sigma" in loose.line() and "seed scatter of 2.0 %" in loose.line()
+    spreads = {"velocity_spread_A": {"quantity": "velocity_spread", "case": "A", "value": 0.04},
+               "velocity_spread_B": {"quantity": "velocity_spread", "case": "B", "value": 0.10}}
+    assert velocity_profiles_collapse(spreads, {"A": 0.05, "B": 0.12}).passed
+    assert not velocity_profiles_collapse(spreads, {"A": 0.03, "B": 0.12}).passed
+    assert not velocity_profiles_collapse(spreads, 0.05).passed
+    assert not velocity_profiles_collapse({}, {"A": 0.05}).passed
 
 
 def test_checker_script_exits_non_zero_naming_the_constant(tmp_path):
@@ -195,14 +215,21 @@ def _stamps(paths):
 @pytest.mark.slow
 def test_ci_campaign_passes_its_check(ci_campaign):
     """The CI campaign on a fresh copy: every rule ran (Snakemake checks the outputs), the
-    constants check against the seed reference passes (the claims and the reference's 27
-    checks), and the paper points' comparison holds both cases' W ratio."""
+    constants check against the seed reference passes (the claims and the reference's 29
+    checks), the paper points' comparison holds both cases' W ratio, and the reproduction
+    table's Markdown is its CSV's, with a verdict on every claim the campaign measures."""
     import pandas as pd
+    from siloflow.reproduction import markdown_table, read_frame
     check = (ci_campaign / "results/constants/check.txt").read_text()
-    assert "FAIL" not in check and check.count("PASS") >= 3 + 27
+    assert "FAIL" not in check and check.count("PASS") >= 3 + 29
     assert "PASS mean W / reference - 1 over the 15 runs of all cases" in check
     comparison = pd.read_csv(ci_campaign / "results/constants/paper_points.csv", comment="#")
     assert {"W_over_eq8", "W_ratio_fine_over_coarse"} <= set(comparison.quantity)
+    frame = read_frame(ci_campaign / "results/reproduction.csv")
+    text = (ci_campaign / "results/reproduction.md").read_text()
+    assert text.split("-->\n")[-1] == markdown_table(frame)
+    measured = frame[frame.campaign != "-"]
+    assert len(measured) >= 12 and measured.verdict.str.contains("campaign: (?:agrees|differs)|not compared").all()
 
 
 @pytest.mark.slow
@@ -254,8 +281,9 @@ def test_a_deleted_figure_is_rebuilt_alone(ci_campaign):
 
 @pytest.mark.slow
 def test_report_and_effective_size_build_from_the_same_runs(ci_campaign):
-    """The HTML report holds the figures and the constants; the effective-size comparison, its
-    own target, compares every definition over the 15 runs without resimulating."""
+    """The HTML report holds the figures and the constants; the effective-size comparison (part
+    of the main job, and its own target) compares every definition over the 15 runs without
+    resimulating."""
     import numpy as np
     import pandas as pd
     runs = sorted((ci_campaign / "results/runs").rglob("*.nc"))

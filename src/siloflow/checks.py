@@ -63,10 +63,12 @@ def constant_check(name: str, c: dict | None, low: float, high: float, band_text
 
 
 def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, bands: dict,
-                    claims: dict) -> list[Check]:
+                    claims: dict, seed_scatter: float = 0.0) -> list[Check]:
     """One Check per band and per claim.
 
     bands: {constant name: [low, high]}; a missing or non-finite constant fails.
+    seed_scatter: relative SD of one seed's W (siloflow.reference.seed_scatter), for the steps
+    of W against chi_f.
     claims: w_increases_with_chi_f (bool, ``w_increases_with_chi_f``), max_velocity_spread
     (``velocity_profiles_collapse``), fine_fraction_max_pull and fine_fraction_cases
     (``fine_fraction_uniform``).  A claim without data to check fails.
@@ -75,7 +77,7 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
                           (constants.get(name) or {}).get("published"))
            for name, (low, high) in bands.items()]
     if claims.get("w_increases_with_chi_f"):
-        out.append(w_increases_with_chi_f(per_run))
+        out.append(w_increases_with_chi_f(per_run, seed_scatter=seed_scatter))
     if "max_velocity_spread" in claims:
         out.append(velocity_profiles_collapse(constants, claims["max_velocity_spread"]))
     if "fine_fraction_max_pull" in claims:
@@ -84,28 +86,33 @@ def check_constants(constants: dict, per_run: pd.DataFrame, datasets: dict, band
     return out
 
 
-def w_steps(per_run: pd.DataFrame):
+def w_steps(per_run: pd.DataFrame, seed_scatter: float = 0.0):
     """(smallest step, case, R) of W (seed mean) from one chi_f to the next at every R of every
-    case, in combined standard errors (negative: W falls), or None where no R has two chi_f."""
+    case, in combined standard errors (negative: W falls), or None where no R has two chi_f.
+    seed_scatter: relative SD of one seed's W, added in quadrature to each block error over
+    the square root of the number of seeds."""
     worst = None
     for (case, R), g in per_run.groupby(["case", "R"]):
-        g = g.groupby("chi_f").agg(W=("W", "mean"), W_err=("W_err", "mean")).sort_index()
+        g = g.groupby("chi_f").agg(W=("W", "mean"), W_err=("W_err", "mean"), n=("W", "size")).sort_index()
         g = g[np.isfinite(g.W) & np.isfinite(g.W_err)]
-        drop = g.W.diff().values[1:] / np.hypot(g.W_err.values[1:], g.W_err.values[:-1])
+        err = np.hypot(g.W_err.values, seed_scatter * g.W.values / np.sqrt(g.n.values))
+        drop = g.W.diff().values[1:] / np.hypot(err[1:], err[:-1])
         if drop.size and (worst is None or drop.min() < worst[0]):
             worst = (float(drop.min()), case, float(R))
     return worst
 
 
-def w_increases_with_chi_f(per_run: pd.DataFrame, max_drop: float = 2.0) -> Check:
+def w_increases_with_chi_f(per_run: pd.DataFrame, max_drop: float = 2.0, seed_scatter: float = 0.0) -> Check:
     """At every R of every case, W (seed mean) does not decrease from one chi_f to the next by
-    more than ``max_drop`` combined standard errors."""
-    worst = w_steps(per_run)
+    more than ``max_drop`` combined standard errors (block errors and ``seed_scatter``, the
+    relative SD of one seed's W: ``w_steps``)."""
+    worst = w_steps(per_run, seed_scatter)
     subject = "W increases with chi_f"
     if worst is None:
         return Check(False, subject, ": not checked, no orifice radius has steady runs at two chi_f")
+    scatter = f", errors with a seed scatter of {100 * seed_scatter:.1f} %" if seed_scatter else ""
     return Check(worst[0] > -max_drop, subject, f": smallest step {worst[0]:.2f} sigma (case {worst[1]}, "
-                                                 f"R = {worst[2]:g} m), must be > {-max_drop:g}")
+                                                 f"R = {worst[2]:g} m{scatter}), must be > {-max_drop:g}")
 
 
 def velocity_profiles_collapse(constants: dict, max_spread) -> Check:

@@ -154,11 +154,12 @@ def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, e
                                        reason if _differs(verdict) else ""))))
 
     # Fig. 2: W rises with chi_f
-    step = w_steps(per_run)
-    pstep = w_steps(ten.assign(seed=1)) if ten is not None else None
+    step = w_steps(per_run, seed_scatter.get("W", 0.0))
+    pstep = w_steps(ten.assign(seed=1), seed_scatter.get("W", 0.0)) if ten is not None else None
     c_ok = None if step is None else step[0] > -MAX_PULL
     p_ok = None if pstep is None else pstep[0] > -MAX_PULL
-    add("W rises with the fine fraction chi_f", "2", "qualitative", f"no step below -{MAX_PULL:g} sigma",
+    add("W rises with the fine fraction chi_f", "2", "qualitative",
+        f"no step below -{MAX_PULL:g} sigma" + (" (errors with one seed's scatter)" if "W" in seed_scatter else ""),
         "-" if step is None else f"smallest step {step[0]:+.1f} sigma (case {step[1]}, R = {1e3 * step[2]:g} mm)",
         math.nan if step is None else step[0], math.nan,
         "-" if pstep is None else f"smallest step {pstep[0]:+.1f} sigma (case {pstep[1]})",

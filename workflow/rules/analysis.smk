@@ -55,6 +55,9 @@ rule constants:
 
 REFERENCE = config.get("checks", {}).get("reference")
 REFERENCE_TABLES = ("constants", "flow_rates", "mean_ratio")
+# the relative seed scatter of one run, for the claim checks and the reproduction table
+SEED_SCATTER = config.get("seed_scatter_reference")
+SEED_SCATTER_INPUT = [f"{SEED_SCATTER}/{t}.csv" for t in ("constants", "flow_rates")] if SEED_SCATTER else []
 
 
 rule check_constants:
@@ -63,6 +66,7 @@ rule check_constants:
         per_run=rules.fit.output.per_run,
         datasets=expand("results/datasets/case_{case}.nc", case=CASES),
         reference=[f"{REFERENCE['dir']}/{t}.csv" for t in REFERENCE_TABLES] if REFERENCE else [],
+        seed_scatter=SEED_SCATTER_INPUT,
     output:
         report="results/constants/check.txt",
     params:

@@ -98,15 +98,12 @@ rule paper_points_comparison:
 
 # Does it reproduce the paper?  One row per claim (siloflow.reproduction): the default
 # campaign's and the ten points' values beside the paper's, with a verdict; the relative seed
-# scatter of one run comes from a seed reference (config key reproduction_seed_reference).
-SEED_REFERENCE = config.get("reproduction_seed_reference")
-
-
+# scatter of one run comes from a seed reference (config key seed_scatter_reference).
 rule reproduction:
     input:
         **ANALYSIS,
         effective=rules.effective_size.output.table,
-        seed_reference=[f"{SEED_REFERENCE}/{t}.csv" for t in ("constants", "flow_rates")] if SEED_REFERENCE else [],
+        seed_reference=SEED_SCATTER_INPUT,
         **PP_INPUT,
     output:
         table=report("results/reproduction.csv", caption="../report/reproduction.rst", category="Constants"),

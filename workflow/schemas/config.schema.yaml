@@ -113,7 +113,7 @@ properties:
   paper_points_reference:
     type: [string, "null"]
     description: folder of the paper points overlaid on Figs. 2, 5-8 (points.csv, points_A.nc, points_B.nc); null for none
-  reproduction_seed_reference:
+  seed_scatter_reference:
     type: [string, "null"]
-    description: "seed reference (constants.csv, flow_rates.csv) whose relative seed scatter the reproduction table adds to one seed's errors; null for block errors only"
+    description: "seed reference (constants.csv, flow_rates.csv) whose relative seed scatter the claim checks and the reproduction table add to one seed's errors; null for block errors only"
 required: [campaign, seeds, threads_per_simulation, run, analysis, engine, resources]
