@@ -9,12 +9,16 @@ campaign:
                               # 0.65-3 diameters move W by < 3 %)
     chi_f: [0.0, 0.25, 0.5, 0.75, 1.0]
     orifice_radius: [0.0085, 0.0105, 0.0125]   # R' = 5.7-12.5
+    run:
+      # the ten points' case-A fill: settled at 1e-2 m g r per grain, poured at t_c / 12.5
+      # (docs/performance.md, Levers: each moved W by less than a change of seed)
+      fill: {ke_threshold: 1.0e-2, dt_fraction: 0.08}
   B:                          # 10 g/cm^3, r_f = 5 mm, r_c = 12.5 mm: the paper's grains, stiffened
     silo_radius: 0.161        # m: R_S = 2.15 R at R = 75 mm, the paper's silo (config/paper_points.yaml)
     fill_height: 0.15         # m (900 grains for chi_f = 0 to 14,000 for chi_f = 1; W the same at
                               # 0.15-0.3 m, config/stiffness.yaml)
     chi_f: [0.0, 0.02, 0.06, 0.16, 1.0]
-    orifice_radius: [0.05, 0.0625, 0.075]      # R' = 4-15
+    orifice_radius: [0.05, 0.075]              # R' = 4-15
     run:
       # k_n, k_t x 100 and gamma_n, gamma_t x 10 (the restitution coefficient and the damping
       # ratios kept): the smallest factor measured at which W, phi_B and V_c / sqrt(2 g R) are
@@ -30,7 +34,9 @@ campaign:
 seeds: [1]
 threads_per_simulation: 1
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
-  discharge: {transient_time: 0.05, steady_crossings: 1500, max_time: 1.2, clog_time: 0.3}
+  # 1000 steady crossings: W's block error of one run (median 2.2 %, 1.6-4.5 % over the runs)
+  # is about one seed's scatter of W (3 %, reference/ci_seeds)
+  discharge: {transient_time: 0.05, steady_crossings: 1000, max_time: 1.2, clog_time: 0.3}
   checkpoint: {interval_wall_s: 60}
 analysis:
   annulus_width_over_r_fine: 1.0

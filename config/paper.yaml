@@ -13,17 +13,19 @@ campaign:
     run:
       discharge: {transient_time: 0.2, max_time: 6.0}
   B:                          # 10 g/cm^3, r_f = 5 mm, r_c = 12.5 mm
-    # The paper's k_n = 2000 N/m cannot hold these heavy grains in a column of 4 silo
-    # diameters: at 0.2 m fill height a fine grain under coarse ones already overlapped the
-    # floor by r_f / 2.  The fill is kept at 0.12 m and the silo made wide instead
-    # (4,400 coarse grains at chi_f = 0, 69,000 fine at 1).
-    silo_radius: 0.4
-    fill_height: 0.12
+    # config/config.yaml's stiffened grains (k_n x 100; the paper's k_n = 2000 N/m compresses
+    # them beyond random close packing, docs/results.md: Case B's grains) in a silo of
+    # R_S = 2.15 R at the largest R and a 0.3 m fill (W the same at 0.15-0.3 m,
+    # config/stiffness.yaml): 3,200 coarse grains at chi_f = 0, 50,000 fine at 1
+    silo_radius: 0.215
+    fill_height: 0.3
     chi_f: [0.0, 0.02, 0.06, 0.16, 1.0]
     orifice_radius: [0.05, 0.0625, 0.075, 0.0875, 0.1]
     run:
+      contact: {kn: 200000.0, kt: 57142.857, gamma_n: 0.3, gamma_t: 0.2}
+      fill: {ke_threshold: 1.0e-2, dt_fraction: 0.04}
+      probes: {interval: 0.02}
       discharge: {transient_time: 0.3, max_time: 10.0}
-      checks: {max_overlap_fraction: 0.8}   # fines overlap up to ~0.6 r_f (config.yaml)
 seeds: [1, 2, 3]
 threads_per_simulation: 4
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)

@@ -156,19 +156,6 @@ def test_readme_is_short_and_links_every_docs_page():
         assert f"docs/{page.name}" in readme, f"README.md does not link docs/{page.name}"
 
 
-def test_results_page_point_table_is_the_shipped_reduction(capsys):
-    """docs/results.md's point-by-point table is `siloflow points-table` of the shipped
-    reduction, line for line (as the README's, tests/test_paper_points.py)."""
-    from siloflow.cli import main
-
-    assert main(["points-table", str(ROOT / "reference/paper_points/points.csv")]) == 0
-    table = capsys.readouterr().out.splitlines()
-    lines = (ROOT / "docs/results.md").read_text().splitlines()
-    assert table[0] in lines
-    start = lines.index(table[0])
-    assert lines[start:start + len(table)] == table
-
-
 #: words about how the project was made, not about what it is (case-insensitive)
 HISTORY = re.compile("|".join([
     r"\bsessions?\b",

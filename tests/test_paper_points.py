@@ -330,18 +330,18 @@ def test_shipped_case_B_grains_and_provenance():
     assert (b[soft & (b.fill_height > 0.15)].phi_B > 0.64).all()
 
 
-def test_readme_point_by_point_table_is_the_shipped_reduction(capsys):
-    """The README's point-by-point table is `siloflow points-table` of the shipped points.csv,
-    line for line, so its numbers cannot drift from the data."""
+def test_results_page_point_by_point_table_is_the_shipped_reduction(capsys):
+    """docs/results.md's point-by-point table is `siloflow points-table` of the shipped
+    points.csv, line for line, so its numbers cannot drift from the data."""
     from siloflow.cli import main
 
     assert main(["points-table", str(REF / "points.csv")]) == 0
     table = capsys.readouterr().out.splitlines()
     assert len(table) == 2 + len(paper_points_table(CONFIG))
-    readme = (ROOT / "README.md").read_text().splitlines()
-    assert table[0] in readme, "the README has no point-by-point table"
-    start = readme.index(table[0])
-    assert readme[start:start + len(table)] == table
+    page = (ROOT / "docs/results.md").read_text().splitlines()
+    assert table[0] in page, "docs/results.md has no point-by-point table"
+    start = page.index(table[0])
+    assert page[start:start + len(table)] == table
 
 
 def test_figures_overlay_the_shipped_points(tmp_path):

@@ -5,6 +5,7 @@ import json
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
 import yaml
@@ -116,13 +117,15 @@ def test_tiny_study_end_to_end(tmp_path):
     assert [p.stat().st_mtime_ns for p in runs] == stamps
 
 
-def test_shipped_reference_results_match_the_study_and_draw(tmp_path):
-    """reference/sensitivity/: every level of config/sensitivity.yaml with both seeds, each
-    run's git revision recorded, W per level the mean of its runs, and the figure builds
-    from the shipped dataset."""
+@pytest.mark.parametrize("name", ["sensitivity", "stiffness"])
+def test_shipped_reference_results_match_the_study_and_draw(tmp_path, name):
+    """reference/<study>/: every level of config/<study>.yaml (its copy config.yaml) with both
+    seeds, each run's git revision recorded, W per level the mean of its runs, and the figure
+    builds from the shipped dataset."""
     from siloflow import sensitivity_figure
-    ref = ROOT / "reference/sensitivity"
-    study = yaml.safe_load((ROOT / "config/sensitivity.yaml").read_text())
+    ref = ROOT / "reference" / name
+    study = yaml.safe_load((ROOT / "config" / f"{name}.yaml").read_text())
+    assert yaml.safe_load((ref / "config.yaml").read_text()) == study
     with xr.open_dataset(ref / "sensitivity.nc") as ds:
         ds = ds.load()
     expected = ["base"] + [f"{f}: {lv}" for f, spec in study["factors"].items() for lv in spec["levels"]]
@@ -137,3 +140,18 @@ def test_shipped_reference_results_match_the_study_and_draw(tmp_path):
     (ax,) = [a for a in fig.axes if a.get_title().startswith("W")]
     finite = np.isfinite(ds.W_rel.values[1:])
     assert np.allclose(np.sort(plotted_points(ax)[:, 0]), np.sort(100 * ds.W_rel.values[1:][finite]))
+
+
+def test_default_case_b_grains_are_the_stiffness_studys_rigid_enough_level():
+    """The default campaign's case-B contact is the stiffness study's level "100", the one at
+    which the shipped reduction has W within two standard errors of the x 289.4 base, as at
+    both fill heights measured there; at x 30, W is beyond them."""
+    config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    study = yaml.safe_load((ROOT / "config/stiffness.yaml").read_text())
+    assert config["campaign"]["B"]["run"]["contact"] == study["factors"]["stiffness"]["levels"]["100"]["contact"]
+    table = pd.read_csv(ROOT / "reference/stiffness/sensitivity.csv", comment="#")
+    table["pull"] = table.W_rel / table.W_rel_err
+    pull = {(r.factor, str(r.level)): r.pull for r in table.itertuples()}
+    assert abs(pull["stiffness", "100"]) < 2 and abs(pull["fill_height", "0.15"]) < 2 and abs(pull["fill_height", "0.3"]) < 2
+    assert pull["stiffness", "30"] > 2
+    assert config["campaign"]["B"]["fill_height"] == 0.15

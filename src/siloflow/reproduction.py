@@ -257,22 +257,48 @@ def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, e
         return (f"V_c / sqrt(2 g R) of the pure fines is {100 * (v1.iloc[0] / v0.iloc[0] - 1):+.1f} % against the pure "
                 f"coarse grains' in the ten points (case {case}): the centre velocity depends on the grain size")
 
+    def campaign_vc(case):
+        """{chi_f: V_c / sqrt(2 g R)} of the campaign at its largest R of ``case`` (seed means)."""
+        sub = per_run[(per_run.case == case)] if "gamma" in per_run else per_run.iloc[0:0]
+        if not len(sub):
+            return {}
+        big = sub[sub.R == sub.R.max()].dropna(subset=["gamma"])
+        return {float(chi): math.sqrt(weighted_mean(t.gamma, t.gamma_err)[0]) for chi, t in big.groupby("chi_f")}
+
     for case in ("A", "B"):
-        s = _const(constants, f"velocity_spread_{case}")[0]
+        keep = (lambda chi: chi > 0) if case == "B" else (lambda chi: True)
+        cvc = campaign_vc(case)
+        s = _spread([v for chi, v in cvc.items() if keep(chi)])
         se = s * seed_scatter.get(f"velocity_spread_{case}", math.nan)
         ps = math.nan
         if ten is not None:
-            t = ten[(ten.case == case) & ~((ten.case == "B") & (ten.chi_f == 0))]
+            t = ten[(ten.case == case) & ten.chi_f.map(keep)]
             ps = _spread(t.vc_scaled)
         ok_c = None if not np.isfinite(s) else bool(s <= 0.01 + MAX_PULL * (se if np.isfinite(se) else 0.0))
         ok_p = None if not np.isfinite(ps) else bool(ps <= 0.01)
         add(f"V_c / sqrt(2 g R) the same for every chi_f, case {case}" + (" (chi_f > 0)" if case == "B" else ""),
-            "5b", "< 1 % spread" + (" (chi_f = 0: 7 % larger)" if case == "B" else ""),
-            "1 %" + (f" + {MAX_PULL:g} seed SD" if np.isfinite(se) else ""),
+            "5b", "< 1 % spread", "1 %" + (f" + {MAX_PULL:g} seed SD" if np.isfinite(se) else ""),
             f"{100 * s:.1f} %" + (f" (seed SD {100 * se:.1f} %)" if np.isfinite(se) else "") if np.isfinite(s) else "-",
             s, se, f"{100 * ps:.1f} %" if np.isfinite(ps) else "-", ps, math.nan,
             _verdict([(ok_c, f"{100 * s:.1f} %"), (ok_p, f"{100 * ps:.1f} %")]),
             rise_text(case))
+
+    # case B at chi_f = 0: V_c / sqrt(2 g R) 7 % above the mixtures'
+    def excess(values):
+        v0 = values.get(0.0, math.nan)
+        rest = [v for chi, v in values.items() if chi > 0]
+        return v0 / np.mean(rest) - 1 if rest and np.isfinite(v0) else math.nan
+
+    ce = excess(campaign_vc("B"))
+    pe_ = excess({} if ten is None else dict(zip(ten[ten.case == "B"].chi_f, ten[ten.case == "B"].vc_scaled)))
+    tol = 0.01
+    add("V_c / sqrt(2 g R) of case B's pure coarse grains above the other chi_f", "5b", "+7 %",
+        "1 % (the spread of the others)", f"{100 * ce:+.1f} %" if np.isfinite(ce) else "-", ce, math.nan,
+        f"{100 * pe_:+.1f} %" if np.isfinite(pe_) else "-", pe_, math.nan,
+        _verdict([(None if not np.isfinite(ce) else bool(abs(ce - 0.07) <= tol), f"{100 * ce:+.1f} %"),
+                  (None if not np.isfinite(pe_) else bool(abs(pe_ - 0.07) <= tol), f"{100 * pe_:+.1f} %")]),
+        "the pure coarse grains' scaled centre velocity stands as far from the other chi_f's as the values "
+        "in this row, not 7 % above them")
 
     def fines_text(mask):
         if points is None or mask is None or not mask.any():
