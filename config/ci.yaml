@@ -30,10 +30,10 @@ engine:
   impact_speed: 0.5
   impact_dt_fraction: 0.02  # time step / contact time of the contact-property impacts only
 checks:
-  claims:                     # the paper's qualitative claims, as in config/config.yaml
+  claims:                     # the claim checks, as in config/config.yaml
     w_increases_with_chi_f: true
-    max_velocity_spread: 0.30
-    fine_fraction_max_pull: 4.0
+    max_velocity_spread: {A: 0.11, B: 0.16}
+    fine_fraction_max_pull: 4.5
     fine_fraction_cases: [A]
   # Regression reference (docs/workflow.md: Regression reference of the CI campaign): this campaign
   # over seeds 1-8 (config/ci_reference_seeds.yaml), reduced by the rule 'reference'; every
@@ -48,7 +48,7 @@ checks:
     # correlated and scatter over seeds by 10 % and 19 % with outliers (leaving seed 8 out, it
     # fails both at 4 SD); their combination, the flow rate, is checked through W itself.
     constants: [velocity_exponent, gamma, Omega, beverloo_C, beverloo_k, phi_B_mean, eq8_rms_deviation,
-                bulk_check_rms, W_ratio_fine_over_coarse_A, velocity_spread_A, velocity_spread_B]
+                bulk_check_rms, W_ratio_fine_over_coarse_A, velocity_spread_A]
 resources:
   simulate_runtime_min: 30
   simulate_mem_mb: 2000

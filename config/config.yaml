@@ -48,14 +48,19 @@ checks:
   # The paper's qualitative claims, checked by check_constants.  A campaign's own file given
   # with --configfile keeps them unless it has a checks: block of its own, which replaces
   # this one whole (config/ci.yaml: the claims and the CI campaign's regression bands).
+  # Tolerances from the CI campaign's eight seeds (reference/ci_seeds): the seeds' mean plus
+  # 4 SD.  Whether a value agrees with the paper is the reproduction table's question.
   claims:
-    w_increases_with_chi_f: true      # Fig. 2: more fines, more flow
-    max_velocity_spread: 0.30         # scaled centre velocity across chi_f (paper: < 1 %, 7 %);
-                                      # CI seeds: A 0.025-0.043, B 0.027-0.18
-    fine_fraction_max_pull: 4.0       # fine fraction per annulus = bulk (no segregation), inside
-    fine_fraction_cases: [A]          # r = R - r_c; the paper's claim (Fig. 6a) is for case A: in
-                                      # case B the rim band where coarse centres cannot cross is
-                                      # up to 44 % of the orifice, and the interior is depleted
+    w_increases_with_chi_f: true      # Fig. 2: no step of W below -2 errors, each a block error
+                                      # and one seed's scatter of W (3.4 %, seed_scatter_reference)
+    # the spread of V_c / sqrt(2 g R) across chi_f (paper: < 1 %): CI seeds A 0.032 +- 0.019,
+    # B 0.030 +- 0.031 (SD)
+    max_velocity_spread: {A: 0.11, B: 0.16}
+    fine_fraction_max_pull: 4.5       # fine fraction per annulus = bulk (no segregation), inside
+    fine_fraction_cases: [A]          # r = R - r_c: CI seeds' largest pull 2.1 +- 0.6 (SD); the
+                                      # paper's claim (Fig. 6a) is for case A: in case B the rim
+                                      # band where coarse centres cannot cross is up to 44 % of the
+                                      # orifice, and the interior is depleted
 resources:
   simulate_runtime_min: 30
   simulate_mem_mb: 2000

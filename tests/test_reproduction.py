@@ -94,3 +94,15 @@ def test_readme_table_is_the_shipped_reproduction(capsys):
     assert table[0] in lines
     start = lines.index(table[0])
     assert lines[start:start + len(table)] == table
+
+
+def test_shipped_default_campaign_is_the_default_config():
+    """reference/default_campaign/ was made from config/config.yaml as it is (its copy there),
+    and its reproduction table holds a verdict for every claim the campaign measures."""
+    import yaml
+    shipped = yaml.safe_load((ROOT / "reference/default_campaign/config.yaml").read_text())
+    assert shipped == yaml.safe_load((ROOT / "config/config.yaml").read_text()), \
+        "reference/default_campaign/ was made from another config: regenerate it"
+    frame = read_frame(ROOT / "reference/default_campaign/reproduction.csv")
+    measured = frame[frame.campaign != "-"]
+    assert len(measured) >= 15 and measured.verdict.str.contains("campaign: |not compared").all()

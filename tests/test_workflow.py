@@ -215,13 +215,13 @@ def _stamps(paths):
 @pytest.mark.slow
 def test_ci_campaign_passes_its_check(ci_campaign):
     """The CI campaign on a fresh copy: every rule ran (Snakemake checks the outputs), the
-    constants check against the seed reference passes (the claims and the reference's 29
+    constants check against the seed reference passes (the claims and the reference's 28
     checks), the paper points' comparison holds both cases' W ratio, and the reproduction
     table's Markdown is its CSV's, with a verdict on every claim the campaign measures."""
     import pandas as pd
     from siloflow.reproduction import markdown_table, read_frame
     check = (ci_campaign / "results/constants/check.txt").read_text()
-    assert "FAIL" not in check and check.count("PASS") >= 3 + 29
+    assert "FAIL" not in check and check.count("PASS") >= 3 + 28
     assert "PASS mean W / reference - 1 over the 15 runs of all cases" in check
     comparison = pd.read_csv(ci_campaign / "results/constants/paper_points.csv", comment="#")
     assert {"W_over_eq8", "W_ratio_fine_over_coarse"} <= set(comparison.quantity)
