@@ -133,14 +133,17 @@ def _collapse_eq7(table) -> tuple:
 
 
 def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, effective=None,
-                       points=None, point_datasets=None, seed_scatter=None) -> pd.DataFrame:
+                       points=None, point_datasets=None, seed_scatter=None,
+                       max_fine_pull: float = 4.5) -> pd.DataFrame:
     """One row per claim of the paper (COLUMNS).
 
     constants, per_run, datasets: the default campaign's fit outputs and case datasets;
     effective: its effective-size comparison (siloflow.effective_size.compare) or None;
     points, point_datasets: the ten points' table and their {group: dataset} (None: none);
     seed_scatter: {quantity: relative SD of one seed} measured over a seed reference, added in
-    quadrature to a single seed's block error where a row says so (None: block errors only).
+    quadrature to a single seed's block error where a row says so (None: block errors only);
+    max_fine_pull: the largest pull of an annulus's fine fraction against the bulk's that
+    counts as uniform (the claim check's ``fine_fraction_max_pull``).
     """
     seed_scatter = seed_scatter or {}
     ten = _ten(points)
@@ -313,9 +316,10 @@ def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, e
     mix = None if points is None else (points.group == "A") & (points.chi_f > 0) & (points.chi_f < 1)
     pf = _ten_mean(points, "fine_fraction_ratio", mix) if mix is not None else (math.nan, math.nan)
     add("no radial segregation: the outlet's fine fraction is the bulk's (case A)", "6a", "1 (uniform)",
-        "not stated", f"largest pull {cp:.1f} sigma over the annuli inside r = R - r_c" if np.isfinite(cp) else "-",
+        f"not stated; largest pull of an annulus <= {max_fine_pull:g} (the claim check's)",
+        f"largest pull {cp:.1f} sigma over the annuli inside r = R - r_c" if np.isfinite(cp) else "-",
         cp, math.nan, _num(*pf) + " (outlet / bulk)" if np.isfinite(pf[0]) else "-", *pf,
-        _verdict([(None if not np.isfinite(cp) else bool(cp <= 4.0), f"largest pull {cp:.1f} of the annuli"),
+        _verdict([(None if not np.isfinite(cp) else bool(cp <= max_fine_pull), f"largest pull {cp:.1f} of the annuli"),
                   _pull(*pf, 1.0)]),
         fines_text(mix))
 
@@ -388,18 +392,22 @@ def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, e
 
     # the effective size: is the mass-weighted mean the best?
     if effective is not None and len(effective):
-        parts, oks = [], []
+        parts, oks, better = [], [], []
         for model, label in (("eq8", "Eq. 8"), ("beverloo", "Beverloo")):
             t = effective[(effective.model == model) & (effective.definition != "d43")]
             best = t.loc[t.rms_minus_d43.idxmin()]
             parts.append(f"{label}: best other {best.definition} {100 * best.rms_minus_d43:+.1f} +- "
                          f"{100 * best.rms_minus_d43_err:.1f} % rms")
             oks.append(bool(best.rms_minus_d43 > -MAX_PULL * best.rms_minus_d43_err))
+            if not oks[-1]:
+                better.append(f"{best.definition} in {label}'s form ({100 * best.rms_minus_d43:+.1f} +- "
+                              f"{100 * best.rms_minus_d43_err:.1f} % rms against d_e)")
         add("the mass-weighted mean radius r_e is the best effective size", "4, 8", "qualitative",
             f"no other mean collapses the runs better by > {MAX_PULL:g} sigma", "; ".join(parts), math.nan, math.nan,
             "-", math.nan, math.nan, _verdict([(all(oks), "d_e unbeaten" if all(oks) else "another mean is better"),
                                                (None, "")]),
-            "another mean size collapses the flow rates better than d_e")
+            "another mean size collapses the runs better than d_e: " + "; ".join(better)
+            + " (d_32: the volume-weighted harmonic mean, Sauter's; effective_size.csv)")
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 

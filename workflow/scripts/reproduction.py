@@ -13,7 +13,8 @@ with logged(snakemake.log[0]) as log:
     scatter = seed_scatter(*map(read_table, inp.seed_reference)) if inp.seed_reference else None
     table = reproduction_frame(read_constants(inp.constants), read_table(inp.per_run), read_datasets(inp.datasets),
                                read_table(inp.effective), None if points is None else points.table,
-                               None if points is None else points.datasets, scatter)
+                               None if points is None else points.datasets, scatter,
+                               snakemake.params.max_fine_pull)
     print(table.to_string(), file=log)
     config = dict(snakemake.params)
     write_csv_atomic(table, snakemake.output.table, config)
