@@ -34,8 +34,8 @@ campaign:
 seeds: [1]
 threads_per_simulation: 1
 run:                          # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
-  # 1000 steady crossings: W's block error of one run (median 2.2 %, 1.6-4.5 % over the runs)
-  # is about one seed's scatter of W (3 %, reference/ci_seeds)
+  # 1000 steady crossings: W's block error of one run (median 2.1 %, 1.4-4.0 % for 80 % of the
+  # runs) is below one seed's scatter of W (3.4 %, reference/ci_seeds)
   discharge: {transient_time: 0.05, steady_crossings: 1000, max_time: 1.2, clog_time: 0.3}
   checkpoint: {interval_wall_s: 60}
 analysis:
