@@ -199,6 +199,15 @@ def global_constants(per_run: pd.DataFrame, constants: Constants, g: float = mod
     return per_run
 
 
+def scaled_centre_velocities(per_run: pd.DataFrame) -> dict:
+    """{chi_f: V_c / sqrt(2 g R) = sqrt(gamma)} at the largest R of ``per_run`` (one case's
+    runs), gamma the weighted mean over seeds; empty without profile fits."""
+    if "gamma" not in per_run or not len(per_run):
+        return {}
+    big = per_run[per_run.R == per_run.R.max()].dropna(subset=["gamma"])
+    return {float(chi): math.sqrt(weighted_mean(t.gamma, t.gamma_err)[0]) for chi, t in big.groupby("chi_f")}
+
+
 def largest_R(ds, chi):
     """Largest orifice radius [m] with a steady run at chi_f = chi, or None."""
     w = ds.W.sel(chi_f=chi).transpose("R", ...)
@@ -297,8 +306,7 @@ def case_constants(per_run: pd.DataFrame, datasets: dict, profile_fits: dict, co
                 models.PUBLISHED["W_ratio_fine_over_coarse"], case=case, R=rmax)
         g_big = big.dropna(subset=["gamma"]) if "gamma" in big else big.iloc[0:0]
         if len(g_big) >= 2:
-            per_chi = {chi: weighted_mean(t.gamma, t.gamma_err)[0] for chi, t in g_big.groupby("chi_f")}
-            scaled = np.sqrt(np.array([v for v in per_chi.values() if np.isfinite(v)]))   # V_c / sqrt(2 g R)
+            scaled = np.array([v for v in scaled_centre_velocities(sub).values() if np.isfinite(v)])
             if scaled.size >= 2:
                 put("velocity_spread", (scaled.max() - scaled.min()) / scaled.mean(), math.nan, len(g_big), "1",
                     f"relative spread of the scaled centre velocity sqrt(gamma) across chi_f at R = {rmax:g} m, "

@@ -20,9 +20,10 @@ import pandas as pd
 
 from . import fits, models
 from .checks import fine_fraction_pulls, w_steps
-from .constants import profile_fit
+from .constants import profile_fit, scaled_centre_velocities
 from .datasets import grain_radii, inside_coarse_free_edge
 from .estimators import weighted_mean
+from .paper_points import comparison_frame
 
 #: the fit windows r < w R over which the exponent 1/nu of phi(r) is refitted (besides the
 #: default inside r = R - r_c): how far the exponent depends on the window
@@ -115,6 +116,16 @@ def phi_exponent_windows(ds, windows=NU_WINDOWS) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["chi_f", "R", "seed", "window", "inv_nu", "inv_nu_err"])
 
 
+def _window_means(ds) -> str:
+    """'r < 0.6 R: x, ...': the weighted mean over runs of 1/nu refitted in each window of
+    ``phi_exponent_windows`` (the 'edge' window left out), '' without fits."""
+    win = phi_exponent_windows(ds)
+    if not len(win):
+        return ""
+    per = win.groupby("window").apply(lambda t: weighted_mean(t.inv_nu, t.inv_nu_err)[0], include_groups=False)
+    return ", ".join(f"r < {w}: {per[w]:.2f}" for w in per.index if w != "edge")
+
+
 def _spread(values):
     v = np.asarray([x for x in values if np.isfinite(x)], float)
     return float((v.max() - v.min()) / v.mean()) if v.size >= 2 else math.nan
@@ -182,14 +193,11 @@ def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, e
     e = math.hypot(e, v * seed_scatter.get("W_ratio_fine_over_coarse_A", 0.0))
     R_c = (constants.get("W_ratio_fine_over_coarse_A") or {}).get("R")
     pv, pe, R_p = math.nan, math.nan, None
-    if ten is not None:
-        a = ten[ten.case == "A"]
-        w0, w1 = a[a.chi_f == 0], a[a.chi_f == 1]
-        if len(w0) and len(w1):
-            pv = float(w1.W.iloc[0] / w0.W.iloc[0])
-            pe = pv * math.hypot(w1.W_err.iloc[0] / w1.W.iloc[0], w0.W_err.iloc[0] / w0.W.iloc[0])
-            pe = math.hypot(pe, pv * seed_scatter.get("W_ratio_fine_over_coarse_A", 0.0))
-            R_p = float(w0.R.iloc[0])
+    ratio = None if ten is None else comparison_frame(ten)
+    ratio = None if ratio is None else ratio[(ratio.quantity == "W_ratio_fine_over_coarse") & (ratio.case == "A")]
+    if ratio is not None and len(ratio):
+        pv, pe, R_p = float(ratio.value.iloc[0]), float(ratio.error.iloc[0]), float(ratio.R.iloc[0])
+        pe = math.hypot(pe, pv * seed_scatter.get("W_ratio_fine_over_coarse_A", 0.0))
     expect_c = eq8_ratio(R_c) if R_c and radii else math.nan
     expect_p = eq8_ratio(R_p) if R_p and radii else math.nan
     add("W(chi_f = 1) / W(chi_f = 0), case A", "2", "1.2 (experiments, R = 19.5 mm); Eq. 8 gives it at any R",
@@ -261,12 +269,7 @@ def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, e
                 f"coarse grains' in the ten points (case {case}): the centre velocity depends on the grain size")
 
     def campaign_vc(case):
-        """{chi_f: V_c / sqrt(2 g R)} of the campaign at its largest R of ``case`` (seed means)."""
-        sub = per_run[(per_run.case == case)] if "gamma" in per_run else per_run.iloc[0:0]
-        if not len(sub):
-            return {}
-        big = sub[sub.R == sub.R.max()].dropna(subset=["gamma"])
-        return {float(chi): math.sqrt(weighted_mean(t.gamma, t.gamma_err)[0]) for chi, t in big.groupby("chi_f")}
+        return scaled_centre_velocities(per_run[per_run.case == case])
 
     for case in ("A", "B"):
         keep = (lambda chi: chi > 0) if case == "B" else (lambda chi: True)
@@ -326,16 +329,9 @@ def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, e
     # Fig. 6b: phi(r) exponent 1/nu = 1/4 and its window dependence; phi_c against chi_f
     nu = _const(constants, "nu")
     inv = (1 / nu[0], nu[1] / nu[0] ** 2) if np.isfinite(nu[0]) and nu[0] > 0 else (math.nan, math.nan)
-    win = phi_exponent_windows(point_datasets["A"]) if point_datasets and "A" in point_datasets else None
-    pinv, prange = _ten_mean(points, "phi_exponent", None if points is None else points.group == "A"), ""
-    if win is not None and len(win):
-        per = win.groupby("window").apply(lambda t: weighted_mean(t.inv_nu, t.inv_nu_err)[0], include_groups=False)
-        prange = ", ".join(f"r < {w}: {per[w]:.2f}" for w in per.index if w != "edge")
-    cw = phi_exponent_windows(datasets["A"]) if "A" in datasets else None
-    crange = ""
-    if cw is not None and len(cw):
-        per = cw.groupby("window").apply(lambda t: weighted_mean(t.inv_nu, t.inv_nu_err)[0], include_groups=False)
-        crange = ", ".join(f"r < {w}: {per[w]:.2f}" for w in per.index if w != "edge")
+    pinv = _ten_mean(points, "phi_exponent", None if points is None else points.group == "A")
+    prange = _window_means(point_datasets["A"]) if point_datasets and "A" in point_datasets else ""
+    crange = _window_means(datasets["A"]) if "A" in datasets else ""
     add("exponent 1/nu of phi(r) = phi_c (1 - (r/R)^2)^(1/nu), fitted inside r = R - r_c", "6b", "1/4", "not stated",
         _num(*inv) + (f" (case A by window: {crange})" if crange else ""), *inv,
         _num(*pinv) + (f" (case A; by window: {prange})" if prange else ""), *pinv,

@@ -30,9 +30,9 @@ def level_table(runs: list[dict], factors: dict, dr_fraction: float = 1.0, block
     q_run and q_run_err (per seed); n_particles, wall_clock_s (per run, fill included), status.
     """
     per = {(r["factor"], r["level"], r["seed"]): run_quantities(r["path"], dr_fraction, blocks) for r in runs}
+    overlaps = {f: fill_overlaps(f)["fill_overlap_max"] for f in {r["fill"] for r in runs if r.get("fill")}}
     for r in runs:
-        overlap = fill_overlaps(r["fill"])["fill_overlap_max"] if r.get("fill") else math.nan
-        per[(r["factor"], r["level"], r["seed"])]["meta"]["fill_overlap_max"] = overlap
+        per[(r["factor"], r["level"], r["seed"])]["meta"]["fill_overlap_max"] = overlaps.get(r.get("fill"), math.nan)
     seeds = sorted({r["seed"] for r in runs})
     keys = [("base", "base")] + [(f, str(lv)) for f, spec in factors.items() for lv in spec["levels"]]
     names = ["base" if f == "base" else f"{f}: {lv}" for f, lv in keys]
