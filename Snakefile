@@ -51,4 +51,5 @@ rule all:
         rules.check_constants.output if "checks" in config else [],
         rules.paper_points_comparison.output if config.get("paper_points_reference") else [],
         rules.reproduction.output,
+        rules.captions.output,
     default_target: True

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import ROOT, copy_checkout, planned_jobs, snakemake
 
-RULES = ("fill", "simulate", "aggregate", "fit", "contact_properties", "effective_size", "reproduction",
+RULES = ("fill", "simulate", "aggregate", "fit", "contact_properties", "effective_size", "reproduction", "captions",
          "fig1b", "fig1c", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8")
 
 
@@ -281,9 +281,9 @@ def test_a_deleted_figure_is_rebuilt_alone(ci_campaign):
 
 @pytest.mark.slow
 def test_report_and_effective_size_build_from_the_same_runs(ci_campaign):
-    """The HTML report holds the figures and the constants; the effective-size comparison (part
-    of the main job, and its own target) compares every definition over the 15 runs without
-    resimulating."""
+    """The HTML report holds the figures, the constants and the captions with our numbers; the
+    effective-size comparison (part of the main job, and its own target) compares every
+    definition over the 15 runs without resimulating."""
     import numpy as np
     import pandas as pd
     runs = sorted((ci_campaign / "results/runs").rglob("*.nc"))
@@ -293,6 +293,8 @@ def test_report_and_effective_size_build_from_the_same_runs(ci_campaign):
     report = (ci_campaign / "report.html").read_text(errors="replace")
     for name in ("fig2", "fig7", "fig8", "constants"):
         assert name in report, name
+    # the captions with rows of the reproduction table carry them (siloflow.captions)
+    assert report.count("Our numbers beside the paper") == 8
     res = snakemake("effective_size", "--cores", "2", "--configfile", "config/ci.yaml", cwd=ci_campaign, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     table = pd.read_csv(ci_campaign / "results/effective_size/effective_size.csv", comment="#")

@@ -110,7 +110,7 @@ rule reference:
 
 
 # Effective-size definitions side by side (docs/workflow.md: Effective size): `snakemake --cores 2
-# effective_size`; not part of `all`.
+# effective_size`; built by `all` for the reproduction table.
 rule effective_size:
     input:
         per_run=rules.fit.output.per_run,
@@ -118,7 +118,7 @@ rule effective_size:
     output:
         table="results/effective_size/effective_size.csv",
         constants="results/effective_size/constants.json",
-        pdf=report("results/figures/effective_size.pdf", caption="../report/effective_size.rst", category="Figures"),
+        pdf=report("results/figures/effective_size.pdf", caption=caption_of("effective_size"), category="Figures"),
         png="results/figures/effective_size.png",
     params:
         n_boot=200,

@@ -1,10 +1,12 @@
 # Shared helpers: the run table (derived once from config), paths, wildcard constraints, and
 # the record of a set of simulations (rules in simulate.smk).
+import os
 from dataclasses import dataclass, field
 from typing import Callable
 
 import silodem
 import siloflow
+from siloflow.captions import FIGURE_ROWS as CAPTIONED
 from siloflow.campaign import check_specs, fill_spec, path_number, run_spec, run_table
 from silodem.spec import SpecError
 
@@ -133,3 +135,10 @@ SIMULATIONS = [
         fill_spec=fill_spec_of, run_spec=spec_of, fill_of_run=FILL_FILE,
         threads=config["threads_per_simulation"], resources=config["resources"]),
 ]
+
+
+def caption_of(name):
+    """A figure's report caption: the one generated with our numbers beside the paper's
+    (rule captions, in the working directory) where the reproduction table has rows for the
+    figure, else its description in workflow/report/."""
+    return os.path.abspath(f"results/report/{name}.rst") if name in CAPTIONED else f"../report/{name}.rst"

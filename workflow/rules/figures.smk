@@ -61,7 +61,7 @@ for _name in FIGURES[2:]:
         params:
             analysis_version=ANALYSIS_VERSION,
         output:
-            pdf=report(f"results/figures/{_name}.pdf", caption=f"../report/{_name}.rst", category="Figures"),
+            pdf=report(f"results/figures/{_name}.pdf", caption=caption_of(_name), category="Figures"),
             png=f"results/figures/{_name}.png",
         log:
             f"results/logs/figures/{_name}.log",
@@ -118,3 +118,22 @@ rule reproduction:
         mem_mb=2000,
     script:
         "../scripts/reproduction.py"
+
+
+# The report captions of the figures with rows in the reproduction table: each description
+# (workflow/report/) followed by our numbers beside the paper's (siloflow.captions).
+rule captions:
+    input:
+        table=rules.reproduction.output.table,
+        descriptions=[f"workflow/report/{name}.rst" for name in CAPTIONED],
+    output:
+        [f"results/report/{name}.rst" for name in CAPTIONED],
+    params:
+        analysis_version=ANALYSIS_VERSION,
+    log:
+        "results/logs/captions.log",
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    script:
+        "../scripts/captions.py"
