@@ -17,6 +17,14 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # The fast tier runs in two processes (pytest-xdist, below), one core each: the engine's
+    # kernels use one thread unless a test asks for more, and OpenMP threads sleep while they
+    # wait for work instead of spinning on the core the other process needs.
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    import numba
+    numba.set_num_threads(1)
+
 #: The smallest run of the engine that still fills, discharges with reinsertion and writes a
 #: run file: 600 grains of case A, 100 steady crossings (no periodic checkpoint: the default
 #: interval is longer than the run).
@@ -31,6 +39,15 @@ CHECKPOINTED = {**TINY, "chunk_steps": 1000, "checkpoint": {"interval_wall_s": 1
 def pytest_addoption(parser):
     parser.addoption("--runslow", action="store_true", default=False,
                      help="also run the end-to-end tier (tests marked slow)")
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_auto_num_workers(config):
+    """Test processes for ``-n auto`` (pyproject addopts): two for the fast tier (on a 2-core
+    machine its tests then share the cores: analysis, figures and Snakemake's planning are
+    single-threaded); none, so one process, with --runslow, whose campaigns use every core
+    themselves and share one CI campaign, built once per test run."""
+    return 0 if config.getoption("--runslow") else min(2, os.cpu_count() or 1)
 
 
 def pytest_collection_modifyitems(config, items):
