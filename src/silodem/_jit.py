@@ -13,7 +13,13 @@ changed function from another module would load stale machine code.  The cache t
 in a folder named after a digest of all kernel sources: code that differs in any kernel module
 never shares a cache, even between processes running at the same time (a Snakemake run going
 on while the code is edited or upgraded).  Folders of other digests are removed once unused
-for an hour.
+for an hour.  ``SILODEM_KERNEL_CACHE`` names another parent folder for it.
+
+Processes that compile the same kernels at the same time may share a cache only if they compile
+them in the same order: numba numbers a kernel's cached specialisations in the order they are
+saved, so two processes that save different specialisations at once can leave one's index
+beside the other's machine code.  Processes that follow different code paths while the cache
+is cold (the test suite's parallel workers) therefore use a cache folder each.
 """
 import hashlib
 import os
@@ -44,7 +50,9 @@ def _cache_dir() -> str:
     here = pathlib.Path(__file__).resolve().parent
     digest = hashlib.sha256(b"".join((here / m).read_bytes() for m in _KERNEL_MODULES)).hexdigest()
     name = f"silodem-kernels-{digest[:16]}"
-    for parent in (here / "__pycache__", pathlib.Path.home() / ".cache" / "silodem"):
+    chosen = os.environ.get("SILODEM_KERNEL_CACHE")
+    parents = (pathlib.Path(chosen),) if chosen else (here / "__pycache__", pathlib.Path.home() / ".cache" / "silodem")
+    for parent in parents:
         if _writable_dir(parent / name):        # (this also marks the folder as in use)
             now = time.time()
             for old in parent.glob("silodem-kernels-*"):
