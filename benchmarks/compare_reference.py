@@ -2,7 +2,7 @@
 
 Runs A B A B ... in one invocation, because the machine is noisy, and prints the per-round
 particle-steps per second and the ratio silodem / reference, then the median ratio.
-Needs the benchmark kit (../shared/bench, or --bench-dir) and LIGGGHTS (`apt-get install -y
+Needs the benchmark kit (benchmarks/kit, or --bench-dir) and LIGGGHTS (`apt-get install -y
 liggghts openmpi-bin`); YADE (`apt-get install -y yade`) only with --yade.
 
     python benchmarks/compare_reference.py --rounds 3 --threads 1 2 --warmup 2000 --steps 8000
@@ -16,7 +16,7 @@ import subprocess
 import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
-DEFAULT_BENCH = HERE.parents[1] / "shared" / "bench"
+DEFAULT_BENCH = HERE / "kit"
 
 
 def psps(text: str) -> float:

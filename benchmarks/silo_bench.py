@@ -1,4 +1,4 @@
-"""Speed of silodem on the reference silo problem of ../shared/bench (docs/performance.md).
+"""Speed of silodem on the reference silo problem of benchmarks/kit (docs/performance.md).
 
 Loads the provided settled packing (10,000 or 40,000 glass spheres, r = 1 mm), opens the
 orifice (R = 7.5 mm, R_S = 22.5 mm) at t = 0 with the paper's contact law and
@@ -20,7 +20,7 @@ import numpy as np
 
 import silodem
 
-DEFAULT_BENCH = pathlib.Path(__file__).resolve().parents[2] / "shared" / "bench"
+DEFAULT_BENCH = pathlib.Path(__file__).resolve().parent / "kit"
 
 
 def load_case(bench_dir: pathlib.Path, case: str):
@@ -55,7 +55,7 @@ def net_crossings(ev):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bench-dir", type=pathlib.Path, default=DEFAULT_BENCH,
-                    help="benchmark kit folder (default: ../shared/bench beside the repo)")
+                    help="benchmark kit folder (default: benchmarks/kit)")
     ap.add_argument("--case", default="10k", choices=["10k", "40k"])
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--warmup", type=int, default=2000, help="untimed steps after the orifice opens")
