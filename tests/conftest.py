@@ -26,8 +26,8 @@ if os.environ.get("PYTEST_XDIST_WORKER"):
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     os.environ["SILODEM_KERNEL_CACHE"] = str(ROOT / "src" / "silodem" / "__pycache__"
                                              / f"tests-{os.environ['PYTEST_XDIST_WORKER']}")
-    import numba
-    numba.set_num_threads(1)
+    import silodem           # first: it chooses numba's threading layer before the pool starts
+    silodem.set_threads(1)
 
 #: The smallest run of the engine that still fills, discharges with reinsertion and writes a
 #: run file: 600 grains of case A, 100 steady crossings (no periodic checkpoint: the default
