@@ -32,6 +32,10 @@ NU_WINDOWS = (0.6, 0.8, 0.9)
 #: pulls up to this many standard errors count as agreement
 MAX_PULL = 2.0
 
+#: the largest pull of an annulus's fine fraction against the bulk's that counts as uniform
+#: where the config's claims name none (config/config.yaml's ``fine_fraction_max_pull``)
+FINE_PULL_LIMIT = 4.5
+
 COLUMNS = ("claim", "figure", "paper", "tolerance", "campaign", "campaign_value", "campaign_error",
            "points", "points_value", "points_error", "verdict", "reason")
 
@@ -145,7 +149,7 @@ def _collapse_eq7(table) -> tuple:
 
 def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, effective=None,
                        points=None, point_datasets=None, seed_scatter=None,
-                       max_fine_pull: float = 4.5) -> pd.DataFrame:
+                       max_fine_pull: float = FINE_PULL_LIMIT) -> pd.DataFrame:
     """One row per claim of the paper (COLUMNS).
 
     constants, per_run, datasets: the default campaign's fit outputs and case datasets;
@@ -268,13 +272,10 @@ def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, e
         return (f"V_c / sqrt(2 g R) of the pure fines is {100 * (v1.iloc[0] / v0.iloc[0] - 1):+.1f} % against the pure "
                 f"coarse grains' in the ten points (case {case}): the centre velocity depends on the grain size")
 
-    def campaign_vc(case):
-        return scaled_centre_velocities(per_run[per_run.case == case])
-
+    campaign_vc = {case: scaled_centre_velocities(per_run[per_run.case == case]) for case in ("A", "B")}
     for case in ("A", "B"):
         keep = (lambda chi: chi > 0) if case == "B" else (lambda chi: True)
-        cvc = campaign_vc(case)
-        s = _spread([v for chi, v in cvc.items() if keep(chi)])
+        s = _spread([v for chi, v in campaign_vc[case].items() if keep(chi)])
         se = s * seed_scatter.get(f"velocity_spread_{case}", math.nan)
         ps = math.nan
         if ten is not None:
@@ -295,7 +296,7 @@ def reproduction_frame(constants: dict, per_run: pd.DataFrame, datasets: dict, e
         rest = [v for chi, v in values.items() if chi > 0]
         return v0 / np.mean(rest) - 1 if rest and np.isfinite(v0) else math.nan
 
-    ce = excess(campaign_vc("B"))
+    ce = excess(campaign_vc["B"])
     pe_ = excess({} if ten is None else dict(zip(ten[ten.case == "B"].chi_f, ten[ten.case == "B"].vc_scaled)))
     tol = 0.01
     add("V_c / sqrt(2 g R) of case B's pure coarse grains above the other chi_f", "5b", "+7 %",
@@ -437,5 +438,5 @@ def markdown_table(frame: pd.DataFrame) -> str:
     return text
 
 
-__all__ = ["NU_WINDOWS", "COLUMNS", "TEXT_COLUMNS", "phi_exponent_windows", "reproduction_frame", "read_frame",
-           "markdown_table"]
+__all__ = ["NU_WINDOWS", "FINE_PULL_LIMIT", "COLUMNS", "TEXT_COLUMNS", "phi_exponent_windows", "reproduction_frame",
+           "read_frame", "markdown_table"]

@@ -109,7 +109,7 @@ rule reproduction:
         table=report("results/reproduction.csv", caption="../report/reproduction.rst", category="Constants"),
         markdown="results/reproduction.md",
     params:
-        max_fine_pull=config.get("checks", {}).get("claims", {}).get("fine_fraction_max_pull", 4.5),
+        max_fine_pull=config.get("checks", {}).get("claims", {}).get("fine_fraction_max_pull", FINE_PULL_LIMIT),
         analysis_version=ANALYSIS_VERSION,
     log:
         "results/logs/reproduction.log",
