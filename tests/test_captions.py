@@ -57,6 +57,7 @@ def test_markup_in_a_claim_is_shown_as_text():
     """Asterisks, bars, backquotes, a trailing underscore and Jinja braces in a row stay text."""
     import pandas as pd
     row = dict(claim="W_ on *both* |cases| `x`", figure="2", paper="{{ 1 }}", tolerance="-", campaign="2 +- 1",
-               points="-", verdict="campaign: agrees", reason="")
+               points="-", verdict="campaign: agrees", reason="r_e_ and *d_32* |x| `y`")
     page = html.unescape(render(caption("Fig. 2: W.", pd.DataFrame([row]))))
     assert "W_ on *both* |cases| `x`" in page and "{{ 1 }}" in page
+    assert "r_e_ and *d_32* |x| `y`" in page                     # outside the bold claim too
