@@ -20,12 +20,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 if os.environ.get("PYTEST_XDIST_WORKER"):
     # The fast tier runs in two processes (pytest-xdist, below), one core each: the engine's
     # kernels use one thread unless a test asks for more, and OpenMP threads sleep while they
-    # wait for work instead of spinning on the core the other process needs.  Each worker (and
-    # the processes it starts) keeps its own kernel cache: the two compile the kernels along
-    # different tests at once, which a shared numba cache does not survive (silodem._jit).
+    # wait for work instead of spinning on the core the other process needs.  Both compile into
+    # the one kernel cache, which the end-to-end tier then finds warm (silodem._jit).
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-    os.environ["SILODEM_KERNEL_CACHE"] = str(ROOT / "src" / "silodem" / "__pycache__"
-                                             / f"tests-{os.environ['PYTEST_XDIST_WORKER']}")
     import silodem           # first: it chooses numba's threading layer before the pool starts
     silodem.set_threads(1)
 

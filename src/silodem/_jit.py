@@ -15,11 +15,12 @@ never shares a cache, even between processes running at the same time (a Snakema
 on while the code is edited or upgraded).  Folders of other digests are removed once unused
 for an hour.  ``SILODEM_KERNEL_CACHE`` names another parent folder for it.
 
-Processes that compile the same kernels at the same time may share a cache only if they compile
-them in the same order: numba numbers a kernel's cached specialisations in the order they are
-saved, so two processes that save different specialisations at once can leave one's index
-beside the other's machine code.  Processes that follow different code paths while the cache
-is cold (the test suite's parallel workers) therefore use a cache folder each.
+Processes that compile kernels at the same time share one cache safely: numba numbers a
+kernel's cached specialisations in the order they are saved (it reads the kernel's index,
+picks the next free number, rewrites the index), so two processes saving different
+specialisations at once could leave one's index beside the other's machine code, and a later
+process would run the wrong code.  Every save therefore holds an exclusive lock on the cache
+folder (``fcntl.flock``; where the platform has none, as on Windows, saves are not locked).
 """
 import hashlib
 import os
@@ -29,6 +30,12 @@ import time
 
 import numba
 from numba import njit
+from numba.core.caching import IndexDataCacheFile
+
+try:
+    import fcntl
+except ImportError:            # Windows
+    fcntl = None
 
 _KERNEL_MODULES = ("_jit.py", "contact.py", "walls.py", "forces.py", "neighbours.py", "integrator.py")
 _STALE_AFTER_S = 3600.0
@@ -69,15 +76,35 @@ _CACHE_DIR = _cache_dir()
 _OPTIONS = dict(cache=True, error_model="numpy", nogil=True)
 
 
+class _LockedCacheFile(IndexDataCacheFile):
+    """numba's index-and-data file of one kernel's cache, whose save (read the index, choose
+    the data file's number, rewrite the index, write the data) runs under an exclusive lock on
+    the cache folder, so that processes saving at the same time do not number two
+    specialisations alike."""
+
+    def save(self, key, data):
+        if fcntl is None:
+            return super().save(key, data)
+        with open(os.path.join(self._cache_path, ".save.lock"), "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            try:
+                return super().save(key, data)
+            finally:
+                fcntl.flock(lock, fcntl.LOCK_UN)
+
+
 def _compile(fn, **options):
     """njit ``fn`` with its cache in this source digest's folder (numba reads CACHE_DIR when a
-    cached function is decorated; the global setting is restored afterwards)."""
+    cached function is decorated; the global setting is restored afterwards), saved under the
+    cache folder's lock."""
     saved = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = _CACHE_DIR
     try:
-        return njit(**_OPTIONS, **options)(fn)
+        dispatcher = njit(**_OPTIONS, **options)(fn)
     finally:
         numba.config.CACHE_DIR = saved
+    dispatcher._cache._cache_file.__class__ = _LockedCacheFile
+    return dispatcher
 
 
 def kernel(fn):
