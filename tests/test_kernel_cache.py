@@ -53,9 +53,9 @@ def test_importing_silodem_starts_the_thread_pool():
     """A fresh process has numba's thread pool running (its OpenMP layer) once silodem is
     imported, before any kernel runs: a cached serial kernel that calls a parallel one (the
     neighbour rebuild) does not start it when loaded from the cache, and the process would
-    crash at its first parallel region unless something else had (numba issue 9938; the
-    end-to-end tier's fixtures run such kernels, from the fast tier's cache, without setting
-    a thread count)."""
+    crash at its first parallel region unless something else had (numba bug
+    github.com/numba/numba/issues/9938; the end-to-end tier's fixtures run such kernels, from
+    the fast tier's cache, without setting a thread count)."""
     code = "import silodem, numba; print(numba.threading_layer())"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]

@@ -16,7 +16,9 @@ python3 "$here/common/make_case.py" "$here/cases/N$n" "$case"
 cd "$work"
 if [ "$code" = liggghts ]; then
   trans=${4:-16000} steady=${5:-24000}
-  mpirun --allow-run-as-root --oversubscribe -np "$threads" liggghts -in "$here/liggghts/discharge.in" \
+  # Debian's LIGGGHTS is built on Open MPI: its launcher, not another MPI's mpirun on the PATH
+  mpirun=$(command -v mpirun.openmpi || command -v mpirun)
+  "$mpirun" --allow-run-as-root --oversubscribe -np "$threads" liggghts -in "$here/liggghts/discharge.in" \
     -var CASE "$case" -var PX "$threads" -var NTRANS "$trans" -var NSTEADY "$steady" -log log.lammps >screen.out
   natoms=$(grep -m1 -oE "with [0-9]+ atoms" log.lammps | grep -oE "[0-9]+")
   loop=$(grep "Loop time" log.lammps | tail -1)

@@ -13,8 +13,8 @@ if "NUMBA_THREADING_LAYER" not in _os.environ and "NUMBA_THREADING_LAYER_PRIORIT
     # hundreds of microseconds per region here, which dominates small and medium systems.
     _numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
 # Start numba's thread pool now: a cached serial kernel that calls a parallel one (the neighbour
-# rebuild, the time loop) does not start it when loaded from the cache (numba issue 9938), and
-# its first parallel region would then crash the process.
+# rebuild, the time loop) does not start it when loaded from the cache (numba bug
+# github.com/numba/numba/issues/9938), and its first parallel region would crash the process.
 _numba.get_num_threads()
 
 from .params import MAX_DT_FRACTION, PAPER_CONTACT, ContactParams, contact_time

@@ -1,0 +1,106 @@
+"""benchmarks/compare_peers.py: the same column and contact law handed to every code."""
+import math
+import re
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import compare_peers as peers  # noqa: E402
+
+PEERS = [c for c in peers.CODES if c != "silodem"]
+
+
+@pytest.fixture(scope="module")
+def kit_column():
+    data, rs = peers.kit_packing()
+    return data, rs, peers.column_parameters(data, rs)
+
+
+@pytest.mark.parametrize("code", PEERS)
+def test_each_deck_gets_exactly_the_variables_it_uses(code, kit_column, tmp_path):
+    """Every ${VAR} of the code's input deck is passed on its command line and every variable
+    passed is used (a renamed variable cannot fall back to a deck's stale value)."""
+    data, rs, par = kit_column
+    given = peers.peer_vars(code, par, tmp_path / "x.data", 2, 10, 20)
+    deck = {"lammps-hooke-history": "lammps/column_hooke_history.in", "lammps-granular": "lammps/column_granular.in",
+            "liggghts": "liggghts/column.in"}[code]
+    used = set(re.findall(r"\$\{(\w+)\}", (peers.KIT / deck).read_text()))
+    assert used == set(given)
+    assert given["PZ"] == 2 and given["NWARM"] == 10 and given["NSTEPS"] == 20
+
+
+def test_every_code_gets_the_papers_law_and_time_step(kit_column, tmp_path):
+    """dt = t_c / 50 of the kit (3.1499e-6 s); the damping rates LAMMPS's gran/hooke/history
+    multiplies by the reduced mass (m/2 for a pair, m at a wall) give back the absolute
+    gamma_n = 0.03 and gamma_t = 0.02 N s/m of silodem and LIGGGHTS; the granular style gets
+    them absolute, gamma_t as a fraction of gamma_n."""
+    data, rs, par = kit_column
+    m = 4.0 / 3.0 * math.pi * 1e-3**3 * 2400.0
+    assert par["dt"] == pytest.approx(3.1499e-6, rel=1e-4)
+    assert par["skin"] == pytest.approx(2e-4) and par["silo_radius"] == 22.5e-3
+    hh = peers.peer_vars("lammps-hooke-history", par, "x", 1, 1, 1)
+    assert hh["GN"] * m / 2 == pytest.approx(0.03) and hh["GT"] * m / 2 == pytest.approx(0.02)
+    assert hh["GNW"] * m == pytest.approx(0.03) and hh["GTW"] * m == pytest.approx(0.02)
+    gran = peers.peer_vars("lammps-granular", par, "x", 1, 1, 1)
+    assert gran["ETAN"] == 0.03 and gran["ETAN"] * gran["XGT"] == pytest.approx(0.02)
+    lig = peers.peer_vars("liggghts", par, "x", 1, 1, 1)
+    assert (lig["GN"], lig["GT"], lig["KN"], lig["MU"]) == (0.03, 0.02, 2000.0, 0.55)
+    assert lig["KT"] == pytest.approx(2000.0 * 2 / 7)
+
+
+def test_data_file_holds_every_grain_exactly_inside_its_box(kit_column, tmp_path):
+    data, rs, _ = kit_column
+    path = tmp_path / "column.data"
+    peers.write_data_file(path, data, rs)
+    head, atoms = path.read_text().split("Atoms\n\n")
+    rows = np.array([[float(v) for v in ln.split()] for ln in atoms.splitlines() if ln.strip()])
+    assert f"{len(data)} atoms" in head
+    np.testing.assert_array_equal(rows[:, 0], np.arange(1, len(data) + 1))
+    np.testing.assert_array_equal(rows[:, 2], 2 * data[:, 3])
+    np.testing.assert_array_equal(rows[:, 4:], data[:, :3])
+    (xlo, xhi), (ylo, yhi), (zlo, zhi) = [tuple(map(float, re.search(rf"(\S+) (\S+) {a}lo {a}hi", head).groups()))
+                                          for a in "xyz"]
+    lo, hi = rows[:, 4:] - data[:, 3:], rows[:, 4:] + data[:, 3:]
+    assert xlo < lo[:, 0].min() and hi[:, 0].max() < xhi and ylo < lo[:, 1].min() and hi[:, 1].max() < yhi
+    assert zlo < 0.0 and hi[:, 2].max() < zhi
+
+
+def test_two_sizes_of_grain_are_refused():
+    data, rs = peers.kit_packing()
+    data = data.copy()
+    data[0, 3] = 1.5e-3
+    with pytest.raises(SystemExit, match="one grain size"):
+        peers.column_parameters(data, rs)
+
+
+def test_the_log_of_the_timed_run_gives_the_speed_and_contacts():
+    """The second run's 'Loop time' line and its last thermo row (contacts summed over atoms)."""
+    log = """Step Atoms KinEng c_ncontacts
+       0    10000    0     41000
+    1000    10000    1.5e-09     42000
+Loop time of 9.5 on 1 procs for 1000 steps with 10000 atoms
+Step Atoms KinEng c_ncontacts
+    1000    10000    1.5e-09     42000
+    5000    10000    1.2e-09     42080
+Loop time of 20 on 2 procs for 4000 steps with 10000 atoms
+"""
+    speed, contacts = peers.parse_log(log)
+    assert speed == 10000 * 4000 / 20 and contacts == pytest.approx(4.208)
+    with pytest.raises(RuntimeError, match="Loop time"):
+        peers.parse_log("ERROR: Lost atoms")
+
+
+def test_silodem_side_reports_its_speed_and_the_columns_contacts(kit_column, tmp_path, capsys):
+    """The column at rest keeps its contacts: about 4.2 a grain in the kit's packing (the peers
+    count 4.20-4.21 at the same steps)."""
+    data, rs, _ = kit_column
+    case = tmp_path / "10k.npz"
+    np.savez(case, positions=data[:, :3], radii=data[:, 3], silo_radius=rs)
+    peers.measure_silodem(case, 1, 10, 20)
+    fields = dict(kv.split("=") for kv in capsys.readouterr().out.split())
+    assert float(fields["particle_steps_per_s"]) > 0
+    assert 4.0 < float(fields["contacts_per_grain"]) < 4.4
