@@ -5,8 +5,8 @@ The problem is the closed-bottom column: a settled packing of glass spheres (r =
 analytic walls in every code, the paper's contact law (k_n = 2000 N/m, k_t = 2/7 k_n,
 gamma_n = 0.03 and gamma_t = 0.02 N s/m absolute, mu = 0.55, walls alike), dt = t_c / 50
 (t_c = pi sqrt(m_eff / k_n)), Verlet skin 0.2 r and a rebuild once a grain has moved half of
-it.  LAMMPS has no plate with an orifice, so the discharge itself is compared with LIGGGHTS
-only (benchmarks/compare_reference.py).
+it.  LAMMPS's granular walls (fix wall/gran: planes, cylinders) have no plate with an orifice,
+so the discharge itself is compared with LIGGGHTS only (benchmarks/compare_reference.py).
 
 Sizes:
   10k  the benchmark kit's 10,000-grain packing (R_S = 22.5 mm, 48 mm tall);
