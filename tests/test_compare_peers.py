@@ -104,3 +104,32 @@ def test_silodem_side_reports_its_speed_and_the_columns_contacts(kit_column, tmp
     fields = dict(kv.split("=") for kv in capsys.readouterr().out.split())
     assert float(fields["particle_steps_per_s"]) > 0
     assert 4.0 < float(fields["contacts_per_grain"]) < 4.4
+
+
+def test_the_1e5_packing_is_the_paper_point_a_at_chi_f_1_with_its_provenance(tmp_path, monkeypatch):
+    """make_paper_packing pours point A, chi_f = 1, seed 1 of config/paper_points.yaml (case A's
+    pure fines in the 32.2 mm silo) and saves the settled grains with the spec, the revision
+    and the fill's wall time; the silodem fill itself is replaced by a stand-in here."""
+    import json
+    import types
+    import silodem.filling
+
+    poured = []
+
+    def stand_in(spec):
+        poured.append(spec)
+        grains = np.column_stack([np.zeros(3), np.zeros(3), np.arange(1, 4) * 2e-3])
+        return types.SimpleNamespace(system=types.SimpleNamespace(positions=grains, radii=np.full(3, 1e-3),
+                                                                  n_particles=3))
+
+    monkeypatch.setattr(silodem.filling, "make_fill", stand_in)
+    path = tmp_path / "column.npz"
+    peers.make_paper_packing(path)
+    (spec,) = poured
+    assert [spec[k] for k in ("case", "chi_f", "seed", "silo_radius", "orifice_radius")] == ["A", 1.0, 1, 0.0322, 0.015]
+    assert spec["fill_height"] == 0.2575
+    with np.load(path) as f:
+        assert f["positions"].shape == (3, 3) and float(f["silo_radius"]) == 0.0322
+        info = json.loads(str(f["provenance"]))
+    assert info["fill_spec"]["chi_f"] == 1.0 and info["git_revision"] and "fill_wall_s" in info
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["column.npz"]
