@@ -5,11 +5,14 @@ alternately with the baseline's and this tree's ``src`` (A B A B ..., because th
 noisy) and prints the per-round particle-steps per second, their ratio and the median ratio.
 The first run of each side also compiles its kernels (not timed: silo_bench times only the
 stepping after its warm-up).  With ``--fill``, each run is ``fill_step.py`` on that settled
-fill instead (the engine at the campaign's scale, e.g. 1.2e5 grains).
+fill instead (the engine at the campaign's scale, e.g. 1.2e5 grains); with ``--column``, the
+closed-bottom column of ``compare_peers.py`` (10k: the kit's packing; 1e5: case A's pure fines
+in the paper's silo, 120,144 grains).
 
     python benchmarks/compare_revisions.py --baseline HEAD --rounds 3 --threads 1 2
     python benchmarks/compare_revisions.py --fill results/paper_points/fills/A_chi1_s1.fill \
         --threads 1 --warmup 500 --steps 2000
+    python benchmarks/compare_revisions.py --column 1e5 --threads 1 --warmup 200 --steps 1000
 """
 import argparse
 import os
@@ -33,6 +36,25 @@ def run_on_fill(fill, orifice, threads, warmup, steps, env):
     return float(out.strip().splitlines()[-1].split()[-1])
 
 
+def run_on_column(case_file, threads, warmup, steps, env):
+    """Particle-steps per second of compare_peers.py's silodem side on a column (``env``: the
+    engine's PYTHONPATH)."""
+    out = subprocess.run([sys.executable, str(HERE / "compare_peers.py"), "--measure-silodem", str(case_file),
+                          "--threads", str(threads), "--warmup", str(warmup), "--steps", str(steps)],
+                         capture_output=True, text=True, check=True, env=env).stdout
+    return float(dict(kv.split("=") for kv in out.split())["particle_steps_per_s"])
+
+
+def column_case(size, folder: pathlib.Path) -> pathlib.Path:
+    """The column of compare_peers.py at ``size`` as the case file its silodem side reads."""
+    import numpy as np
+    import compare_peers
+    data, rs = compare_peers.kit_packing() if size == "10k" else compare_peers.paper_packing()
+    path = folder / f"column{size}.npz"
+    np.savez(path, positions=data[:, :3], radii=data[:, 3], silo_radius=rs)
+    return path
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--baseline", default="HEAD", help="git revision to compare against (default HEAD)")
@@ -44,16 +66,20 @@ def main():
     ap.add_argument("--bench-dir", type=pathlib.Path, default=DEFAULT_BENCH)
     ap.add_argument("--fill", type=pathlib.Path, help="a settled fill file: time fill_step.py on it instead")
     ap.add_argument("--orifice", type=float, default=0.015, help="with --fill: orifice radius [m]")
+    ap.add_argument("--column", choices=["10k", "1e5"], help="time compare_peers.py's closed-bottom column instead")
     args = ap.parse_args()
     if args.fill is not None and not args.fill.is_file():
         sys.exit(f"error: fill file {args.fill} not found")
+    if args.fill is not None and args.column is not None:
+        sys.exit("error: --fill and --column name two problems; give one")
     with tempfile.TemporaryDirectory(prefix="silodem-baseline-") as tmp:
         wt = pathlib.Path(tmp) / "tree"
         subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", "-q", str(wt), args.baseline],
                        check=True)
         try:
             sides = {"baseline": wt / "src", "this tree": REPO / "src"}
-            case = args.fill if args.fill is not None else args.case
+            column = column_case(args.column, pathlib.Path(tmp)) if args.column else None
+            case = args.fill or (f"column {args.column}" if column else args.case)
             print(f"baseline {args.baseline}, case {case}, {args.warmup}+{args.steps} steps")
             print(f"{'threads':>7s} {'round':>5s} {'baseline':>10s} {'this tree':>10s} {'ratio':>6s}")
             for threads in args.threads:
@@ -62,9 +88,12 @@ def main():
                     speed = {}
                     for name, src in sides.items():
                         env = dict(os.environ, PYTHONPATH=str(src))
-                        speed[name] = (run_on_fill(args.fill, args.orifice, threads, args.warmup, args.steps, env)
-                                       if args.fill is not None else
-                                       run_ours(args.bench_dir, threads, args.warmup, args.steps, args.case, env=env))
+                        if column is not None:
+                            speed[name] = run_on_column(column, threads, args.warmup, args.steps, env)
+                        elif args.fill is not None:
+                            speed[name] = run_on_fill(args.fill, args.orifice, threads, args.warmup, args.steps, env)
+                        else:
+                            speed[name] = run_ours(args.bench_dir, threads, args.warmup, args.steps, args.case, env=env)
                     ratios.append(speed["this tree"] / speed["baseline"])
                     print(f"{threads:7d} {rnd:5d} {speed['baseline']:10.4g} {speed['this tree']:10.4g} "
                           f"{ratios[-1]:6.3f}", flush=True)
