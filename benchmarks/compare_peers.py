@@ -6,7 +6,10 @@ analytic walls in every code, the paper's contact law (k_n = 2000 N/m, k_t = 2/7
 gamma_n = 0.03 and gamma_t = 0.02 N s/m absolute, mu = 0.55, walls alike), dt = t_c / 50
 (t_c = pi sqrt(m_eff / k_n)), Verlet skin 0.2 r and a rebuild once a grain has moved half of
 it.  LAMMPS's granular walls (fix wall/gran: planes, cylinders) have no plate with an orifice,
-so the discharge itself is compared with LIGGGHTS only (benchmarks/compare_reference.py).
+so the second problem, the silo discharge, runs in silodem and LIGGGHTS only: the same
+packing with the orifice open from t = 0 (R = 7.5 mm at 10k, the paper's 15 mm at 1e5),
+grains re-fed at the top once 20 mm below the plate (LIGGGHTS: a periodic z box, mesh walls
+of 64 segments, liggghts/discharge.in of the kit; silodem: analytic walls).
 
 Sizes:
   10k  the benchmark kit's 10,000-grain packing (R_S = 22.5 mm, 48 mm tall);
@@ -32,8 +35,9 @@ Prints one line per run (particle-steps per second, contacts per grain), then pe
 thread count the median over the rounds and silodem's ratio to each code (the median of the
 per-round ratios).
 
-    python benchmarks/compare_peers.py                            # both sizes, 1 and 2 threads, 3 rounds
-    python benchmarks/compare_peers.py --sizes 10k --threads 1 --rounds 2 --codes silodem lammps-hooke-history
+    python benchmarks/compare_peers.py                            # both problems and sizes, 1 and 2 threads, 3 rounds
+    python benchmarks/compare_peers.py --problems column --sizes 10k --threads 1 --rounds 2 \
+        --codes silodem lammps-hooke-history
 """
 import argparse
 import datetime
@@ -63,6 +67,13 @@ KT = 2.0 / 7.0 * KN
 SKIN_FRACTION = 0.2
 KIT_SILO_RADIUS = 22.5e-3
 SIZES = {"10k": dict(warmup=1000, steps=4000), "1e5": dict(warmup=200, steps=1000)}
+PROBLEMS = ("column", "silo")
+#: the silo discharge: orifice radius [m] per size, its start-up (untimed steps), the re-feeding
+#: plane below the plate and the headroom above the packing [m]
+ORIFICE = {"10k": 7.5e-3, "1e5": 15e-3}
+SILO_WARMUP = {"10k": 2000, "1e5": 2000}
+REFEED_BELOW, HEADROOM = -0.02, 0.02
+SILO_CODES = ("silodem", "liggghts")
 
 
 # ------------------------------------------------------------------ the packings
@@ -126,30 +137,45 @@ def column_parameters(data, silo_radius) -> dict:
                 gn_rate_wall=GAMMA_N / m, gt_rate_wall=GAMMA_T / m)
 
 
-def write_data_file(path, data, silo_radius):
+def write_data_file(path, data, silo_radius, zlo=-0.002, ztop=None):
     """The packing as a LAMMPS/LIGGGHTS data file (atom_style sphere/granular: id type
-    diameter density x y z), in a fixed box around the column."""
+    diameter density x y z) in a box around the silo from zlo to ztop [m] (default: 5 mm above
+    the packing)."""
     half = silo_radius + 2e-3
-    top = float((data[:, 2] + data[:, 3]).max()) + 5e-3
+    top = float((data[:, 2] + data[:, 3]).max()) + 5e-3 if ztop is None else ztop
     with open(path, "w") as f:
-        f.write("closed-bottom column (benchmarks/compare_peers.py)\n\n")
+        f.write("settled packing (benchmarks/compare_peers.py)\n\n")
         f.write(f"{len(data)} atoms\n1 atom types\n\n")
-        f.write(f"{-half} {half} xlo xhi\n{-half} {half} ylo yhi\n-0.002 {top} zlo zhi\n\nAtoms\n\n")
+        f.write(f"{-half} {half} xlo xhi\n{-half} {half} ylo yhi\n{zlo} {top} zlo zhi\n\nAtoms\n\n")
         for k, (x, y, z, r) in enumerate(data.tolist()):
             f.write(f"{k + 1} 1 {2 * r!r} {RHO} {x!r} {y!r} {z!r}\n")
 
 
+def write_silo_case(folder: pathlib.Path, data, silo_radius, orifice_radius, ztop):
+    """LIGGGHTS's silo discharge inputs in ``folder``: packing.data (box periodic in z from
+    REFEED_BELOW to ztop) and the STL meshes of the cylinder and the plate with its orifice."""
+    sys.path.insert(0, str(KIT / "common"))
+    import make_geom
+    folder.mkdir(parents=True, exist_ok=True)
+    write_data_file(folder / "packing.data", data, silo_radius, zlo=REFEED_BELOW, ztop=ztop)
+    make_geom.write_stl(str(folder / "cyl.stl"), make_geom.cylinder(ztop - 1e-3, radius=silo_radius), "cyl")
+    make_geom.write_stl(str(folder / "bottom.stl"), make_geom.annulus(orifice_radius, silo_radius + 1e-3), "bottom")
+
+
 # ------------------------------------------------------------------ one run of each code
 def measure_silodem(case_file, threads, warmup, steps):
-    """Particle-steps per second of silodem on the column in ``case_file`` (this process)."""
+    """Particle-steps per second of silodem on the column or silo in ``case_file`` (this
+    process; orifice_radius 0: the closed column)."""
     import silodem
     silodem.set_threads(threads)
     with np.load(case_file) as f:
         pos, rad, rs = f["positions"], f["radii"], float(f["silo_radius"])
+        orifice, ztop = float(f["orifice_radius"]), float(f["ztop"])
     par = column_parameters(np.column_stack([pos, rad]), rs)
+    refeed = dict(crossing_plane_z=0.0, refeed_below=REFEED_BELOW, refeed_shift=ztop - REFEED_BELOW) if orifice else {}
     sim = silodem.System(positions=pos, radii=rad, densities=RHO, contact=silodem.PAPER_CONTACT,
-                         walls=[silodem.Cylinder(rs), silodem.OrificePlate(orifice_radius=0.0)],
-                         dt=par["dt"], skin=par["skin"])
+                         walls=[silodem.Cylinder(rs), silodem.OrificePlate(orifice_radius=orifice)],
+                         dt=par["dt"], skin=par["skin"], **refeed)
     sim.step(warmup)
     start = time.perf_counter()
     sim.step(steps)
@@ -162,7 +188,7 @@ def scripts_dir() -> pathlib.Path:
     return pathlib.Path(sysconfig.get_path("scripts"))
 
 
-def peer_command(code, deck_vars, threads, log):
+def peer_command(code, deck_vars, threads, log, problem="column"):
     """The command line of one LAMMPS or LIGGGHTS run, or None if that code is not installed."""
     if code.startswith("lammps"):
         lmp, mpiexec = scripts_dir() / "lmp", scripts_dir() / "mpiexec"
@@ -175,13 +201,18 @@ def peer_command(code, deck_vars, threads, log):
         mpirun = shutil.which("mpirun.openmpi") or shutil.which("mpirun")
         if liggghts is None or mpirun is None:
             return None
-        deck = KIT / "liggghts" / "column.in"
+        deck = KIT / "liggghts" / ("column.in" if problem == "column" else "discharge.in")
         head = [mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(threads), liggghts]
     args = [a for k, v in deck_vars.items() for a in ("-var", k, str(v))]
-    return head + ["-in", str(deck), *args, "-log", str(log), "-screen", "none"]
+    # the screen output to a file: LIGGGHTS's mesh walls crash with -screen none
+    return head + ["-in", str(deck), *args, "-log", str(log), "-screen", f"{log}.screen"]
 
 
-def peer_vars(code, par, data_file, threads, warmup, steps) -> dict:
+def peer_vars(code, par, data_file, threads, warmup, steps, problem="column") -> dict:
+    """The -var values of one run: for the silo (LIGGGHTS's discharge.in), ``data_file`` is the
+    case folder of write_silo_case."""
+    if problem == "silo":
+        return dict(CASE=data_file, PX=threads, NTRANS=warmup, NSTEADY=steps, SKIN=par["skin"])
     common = dict(DATA=data_file, SKIN=par["skin"], DT=par["dt"], KN=KN, KT=KT, MU=MU, RS=par["silo_radius"],
                   PZ=threads, NWARM=warmup, NSTEPS=steps)
     if code == "lammps-hooke-history":
@@ -205,7 +236,7 @@ def parse_log(text: str):
     return int(atoms) * int(steps) / float(secs), contacts
 
 
-def run_one(code, case_file, data_file, par, threads, warmup, steps, work):
+def run_one(code, case_file, data_file, par, threads, warmup, steps, work, problem="column"):
     """(particle-steps per second, contacts per grain) of one run of ``code`` in a fresh process."""
     if code == "silodem":
         out = subprocess.run([sys.executable, __file__, "--measure-silodem", str(case_file), "--threads",
@@ -214,7 +245,7 @@ def run_one(code, case_file, data_file, par, threads, warmup, steps, work):
         fields = dict(kv.split("=") for kv in out.split()[-2:])
         return float(fields["particle_steps_per_s"]), float(fields["contacts_per_grain"])
     log = work / f"{code}.log"
-    cmd = peer_command(code, peer_vars(code, par, data_file, threads, warmup, steps), threads, log)
+    cmd = peer_command(code, peer_vars(code, par, data_file, threads, warmup, steps, problem), threads, log, problem)
     done = subprocess.run(cmd, capture_output=True, text=True, cwd=work)
     if done.returncode != 0:
         raise RuntimeError(f"{code} failed ({' '.join(cmd)}):\n{done.stdout[-2000:]}{done.stderr[-2000:]}"
@@ -223,13 +254,36 @@ def run_one(code, case_file, data_file, par, threads, warmup, steps, work):
 
 
 # ------------------------------------------------------------------ the comparison
+def prepare_cases(problems, sizes, work: pathlib.Path) -> dict:
+    """{(problem, size): (silodem's case file, the peers' input, parameters)} in ``work``."""
+    cases = {}
+    for size in sizes:
+        data, rs = kit_packing() if size == "10k" else paper_packing()
+        par = column_parameters(data, rs)
+        ztop = float((data[:, 2] + data[:, 3]).max()) + HEADROOM
+        for problem in problems:
+            orifice = ORIFICE[size] if problem == "silo" else 0.0
+            case_file = work / f"{problem}{size}.npz"
+            np.savez(case_file, positions=data[:, :3], radii=data[:, 3], silo_radius=rs, orifice_radius=orifice,
+                     ztop=ztop)
+            if problem == "column":
+                peer_input = work / f"column{size}.data"
+                write_data_file(peer_input, data, rs)
+            else:
+                peer_input = work / f"silo{size}"
+                write_silo_case(peer_input, data, rs, orifice, ztop)
+            cases[problem, size] = (case_file, peer_input, par)
+    return cases
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--problems", nargs="+", default=list(PROBLEMS), choices=PROBLEMS)
     ap.add_argument("--sizes", nargs="+", default=list(SIZES), choices=list(SIZES))
     ap.add_argument("--codes", nargs="+", default=list(CODES), choices=CODES)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--warmup", type=int, help="untimed steps (default: 1000 at 10k, 200 at 1e5)")
+    ap.add_argument("--warmup", type=int, help="untimed steps (default: column 1000 at 10k, 200 at 1e5; silo 2000)")
     ap.add_argument("--steps", type=int, help="timed steps (default: 4000 at 10k, 1000 at 1e5)")
     ap.add_argument("--measure-silodem", type=pathlib.Path, help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -245,36 +299,32 @@ def main():
             codes.append(code)
     results = {}
     with tempfile.TemporaryDirectory(prefix="silodem-peers-") as tmp:
-        work = pathlib.Path(tmp)
-        cases = {}
-        for size in args.sizes:
-            data, rs = kit_packing() if size == "10k" else paper_packing()
-            case_file, data_file = work / f"{size}.npz", work / f"{size}.data"
-            np.savez(case_file, positions=data[:, :3], radii=data[:, 3], silo_radius=rs)
-            write_data_file(data_file, data, rs)
-            cases[size] = (case_file, data_file, column_parameters(data, rs))
-        print(f"{'round':>5s} {'size':>5s} {'N':>7s} {'threads':>7s} {'code':>21s} {'steps':>6s} "
+        cases = prepare_cases(args.problems, args.sizes, pathlib.Path(tmp))
+        print(f"{'round':>5s} {'problem':>7s} {'size':>5s} {'N':>7s} {'threads':>7s} {'code':>21s} {'steps':>6s} "
               f"{'particle_steps/s':>16s} {'contacts/grain':>14s}", flush=True)
         for rnd in range(args.rounds):
             order = codes[rnd % len(codes):] + codes[:rnd % len(codes)]   # alternate who goes first
-            for size in args.sizes:
-                case_file, data_file, par = cases[size]
-                warmup = args.warmup if args.warmup is not None else SIZES[size]["warmup"]
+            for (problem, size), (case_file, peer_input, par) in cases.items():
+                default_warmup = SILO_WARMUP[size] if problem == "silo" else SIZES[size]["warmup"]
+                warmup = args.warmup if args.warmup is not None else default_warmup
                 steps = args.steps if args.steps is not None else SIZES[size]["steps"]
                 for threads in args.threads:
                     for code in order:
-                        speed, contacts = run_one(code, case_file, data_file, par, threads, warmup, steps, work)
-                        results.setdefault((size, threads), {}).setdefault(code, []).append(speed)
-                        print(f"{rnd + 1:5d} {size:>5s} {par['n']:7d} {threads:7d} {code:>21s} {steps:6d} "
-                              f"{speed:16.4g} {contacts:14.3f}", flush=True)
+                        if problem == "silo" and code not in SILO_CODES:
+                            continue
+                        speed, contacts = run_one(code, case_file, peer_input, par, threads, warmup, steps,
+                                                  pathlib.Path(tmp), problem)
+                        results.setdefault((problem, size, threads), {}).setdefault(code, []).append(speed)
+                        print(f"{rnd + 1:5d} {problem:>7s} {size:>5s} {par['n']:7d} {threads:7d} {code:>21s} "
+                              f"{steps:6d} {speed:16.4g} {contacts:14.3f}", flush=True)
     print()
-    print(f"{'size':>5s} {'threads':>7s} {'code':>21s} {'median particle_steps/s':>23s} "
+    print(f"{'problem':>7s} {'size':>5s} {'threads':>7s} {'code':>21s} {'median particle_steps/s':>23s} "
           f"{'silodem / code (median of rounds)':>34s}  rounds")
-    for (size, threads), by_code in results.items():
+    for (problem, size, threads), by_code in results.items():
         ours = by_code["silodem"]
         for code, speeds in by_code.items():
             ratios = [a / b for a, b in zip(ours, speeds)]
-            print(f"{size:>5s} {threads:7d} {code:>21s} {statistics.median(speeds):23.4g} "
+            print(f"{problem:>7s} {size:>5s} {threads:7d} {code:>21s} {statistics.median(speeds):23.4g} "
                   f"{statistics.median(ratios):34.2f}  {', '.join(f'{r:.2f}' for r in ratios)}")
 
 

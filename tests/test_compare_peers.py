@@ -20,17 +20,27 @@ def kit_column():
     return data, rs, peers.column_parameters(data, rs)
 
 
-@pytest.mark.parametrize("code", PEERS)
-def test_each_deck_gets_exactly_the_variables_it_uses(code, kit_column, tmp_path):
-    """Every ${VAR} of the code's input deck is passed on its command line and every variable
-    passed is used (a renamed variable cannot fall back to a deck's stale value)."""
+DECKS = {("column", "lammps-hooke-history"): "lammps/column_hooke_history.in",
+         ("column", "lammps-granular"): "lammps/column_granular.in",
+         ("column", "liggghts"): "liggghts/column.in", ("silo", "liggghts"): "liggghts/discharge.in"}
+
+
+@pytest.mark.parametrize("problem, code", list(DECKS))
+def test_each_deck_gets_exactly_the_variables_it_uses(problem, code, kit_column, tmp_path):
+    """Every ${VAR} of the code's input deck that the deck does not compute itself is passed
+    on its command line, and every variable passed is used (a renamed variable cannot fall
+    back to a deck's stale value); the deck is the one the command runs."""
     data, rs, par = kit_column
-    given = peers.peer_vars(code, par, tmp_path / "x.data", 2, 10, 20)
-    deck = {"lammps-hooke-history": "lammps/column_hooke_history.in", "lammps-granular": "lammps/column_granular.in",
-            "liggghts": "liggghts/column.in"}[code]
-    used = set(re.findall(r"\$\{(\w+)\}", (peers.KIT / deck).read_text()))
-    assert used == set(given)
-    assert given["PZ"] == 2 and given["NWARM"] == 10 and given["NSTEPS"] == 20
+    given = peers.peer_vars(code, par, tmp_path / "x", 2, 10, 20, problem)
+    text = (peers.KIT / DECKS[problem, code]).read_text()
+    used = set(re.findall(r"\$\{(\w+)\}", text))
+    computed = set(re.findall(r"^variable\s+(\w+)\s+equal", text, re.M))
+    assert used - computed == set(given)
+    assert (given["PZ"], given["NWARM"], given["NSTEPS"]) == (2, 10, 20) if problem == "column" else \
+        (given["PX"], given["NTRANS"], given["NSTEADY"], given["SKIN"]) == (2, 10, 20, par["skin"])
+    if peers.peer_command(code, given, 2, tmp_path / "log", problem) is not None:
+        cmd = peers.peer_command(code, given, 2, tmp_path / "log", problem)
+        assert cmd[cmd.index("-in") + 1] == str(peers.KIT / DECKS[problem, code])
 
 
 def test_every_code_gets_the_papers_law_and_time_step(kit_column, tmp_path):
@@ -98,12 +108,33 @@ def test_silodem_side_reports_its_speed_and_the_columns_contacts(kit_column, tmp
     """The column at rest keeps its contacts: about 4.2 a grain in the kit's packing (the peers
     count 4.20-4.21 at the same steps)."""
     data, rs, _ = kit_column
-    case = tmp_path / "10k.npz"
-    np.savez(case, positions=data[:, :3], radii=data[:, 3], silo_radius=rs)
+    (case, _, _), = peers.prepare_cases(["column"], ["10k"], tmp_path).values()
     peers.measure_silodem(case, 1, 10, 20)
     fields = dict(kv.split("=") for kv in capsys.readouterr().out.split())
     assert float(fields["particle_steps_per_s"]) > 0
     assert 4.0 < float(fields["contacts_per_grain"]) < 4.4
+
+
+def test_the_silo_case_opens_the_orifice_and_refeeds_in_both_codes(kit_column, tmp_path):
+    """The silo problem: LIGGGHTS's box runs from the re-feeding plane 20 mm below the plate to
+    20 mm above the packing (periodic in z in its deck), its plate mesh has the orifice's
+    radius inside and the silo's outside; silodem's case names the same orifice and top."""
+    data, rs, _ = kit_column
+    (case, folder, _), = peers.prepare_cases(["silo"], ["10k"], tmp_path).values()
+    top = float((data[:, 2] + data[:, 3]).max())
+    head = (folder / "packing.data").read_text().split("Atoms")[0]
+    zlo, zhi = map(float, re.search(r"(\S+) (\S+) zlo zhi", head).groups())
+    assert zlo == -0.02 and zhi == pytest.approx(top + 0.02)
+    vertices = np.array([[float(v) for v in ln.split()[1:]] for ln in (folder / "bottom.stl").read_text().splitlines()
+                         if ln.strip().startswith("vertex")])
+    radius = np.hypot(vertices[:, 0], vertices[:, 1])
+    assert radius.min() == pytest.approx(7.5e-3) and radius.max() == pytest.approx(rs + 1e-3)
+    assert np.all(vertices[:, 2] == 0.0)
+    side = np.array([[float(v) for v in ln.split()[1:]] for ln in (folder / "cyl.stl").read_text().splitlines()
+                     if ln.strip().startswith("vertex")])
+    assert np.hypot(side[:, 0], side[:, 1]).min() >= rs and side[:, 2].max() == pytest.approx(top + 0.019)
+    with np.load(case) as f:
+        assert float(f["orifice_radius"]) == 7.5e-3 and float(f["ztop"]) == pytest.approx(top + 0.02)
 
 
 def test_the_1e5_packing_is_the_paper_point_a_at_chi_f_1_with_its_provenance(tmp_path, monkeypatch):
