@@ -1,6 +1,6 @@
-"""silodem beside LAMMPS and LIGGGHTS on one problem, at about 1e4 and 1e5 grains.
+"""silodem beside LAMMPS and LIGGGHTS on the same two problems, at about 1e4 and 1e5 grains.
 
-The problem is the closed-bottom column: a settled packing of glass spheres (r = 1 mm, rho =
+The first problem is the closed-bottom column: a settled packing of glass spheres (r = 1 mm, rho =
 2400 kg/m^3) at rest under gravity in the silo's cylinder on a flat floor (no orifice), with
 analytic walls in every code, the paper's contact law (k_n = 2000 N/m, k_t = 2/7 k_n,
 gamma_n = 0.03 and gamma_t = 0.02 N s/m absolute, mu = 0.55, walls alike), dt = t_c / 50
@@ -15,7 +15,7 @@ Sizes:
   10k  the benchmark kit's 10,000-grain packing (R_S = 22.5 mm, 48 mm tall);
   1e5  case A's pure fines (chi_f = 1) in the paper's silo (R_S = 32.2 mm, 0.2575 m fill,
        about 1.2e5 grains) poured and settled by silodem's own fill (config/paper_points.yaml,
-       point A, seed 1), made once (about 5-10 min) and kept in benchmarks/.cache.
+       point A, seed 1), made once (about 4 min on 2 cores) and kept in benchmarks/.cache.
 
 Codes (each measured in a fresh process, the rounds alternating between them):
   silodem                 this engine (threads: numba threads);
@@ -31,8 +31,8 @@ and left out.  The tangential cap differs: silodem compares the elastic tangenti
 mu F_n (as LIGGGHTS), LAMMPS the total one; in a bed at rest the difference is immaterial to
 the cost.
 
-Prints one line per run (particle-steps per second, contacts per grain), then per size and
-thread count the median over the rounds and silodem's ratio to each code (the median of the
+Prints one line per run (particle-steps per second, contacts per grain), then per problem,
+size and thread count the median over the rounds and silodem's ratio to each code (the median of the
 per-round ratios).
 
     python benchmarks/compare_peers.py                            # both problems and sizes, 1 and 2 threads, 3 rounds
@@ -62,7 +62,7 @@ REPO = HERE.parent
 KIT = HERE / "kit"
 CACHE = HERE / ".cache"
 CODES = ("silodem", "lammps-hooke-history", "lammps-granular", "liggghts")
-RHO, KN, GAMMA_N, GAMMA_T, MU, G = 2400.0, 2000.0, 0.03, 0.02, 0.55, 9.81
+RHO, KN, GAMMA_N, GAMMA_T, MU = 2400.0, 2000.0, 0.03, 0.02, 0.55
 KT = 2.0 / 7.0 * KN
 SKIN_FRACTION = 0.2
 KIT_SILO_RADIUS = 22.5e-3
@@ -71,7 +71,7 @@ PROBLEMS = ("column", "silo")
 #: the silo discharge: orifice radius [m] per size, its start-up (untimed steps), the re-feeding
 #: plane below the plate and the headroom above the packing [m]
 ORIFICE = {"10k": 7.5e-3, "1e5": 15e-3}
-SILO_WARMUP = {"10k": 2000, "1e5": 2000}
+SILO_WARMUP = 2000
 REFEED_BELOW, HEADROOM = -0.02, 0.02
 SILO_CODES = ("silodem", "liggghts")
 
@@ -108,7 +108,7 @@ def make_paper_packing(path: pathlib.Path):
     config = yaml.safe_load((REPO / "config" / "paper_points.yaml").read_text())
     (row,) = [r for r in paper_points_table(config) if r["name"] == "A_chi1_s1"]
     print(f"making the 1e5 packing (point {row['name']} of config/paper_points.yaml), once: "
-          f"about 5-10 min, kept in {path}", flush=True)
+          f"about 4 min on 2 cores, kept in {path}", flush=True)
     silodem.set_threads(min(2, os.cpu_count() or 1))
     start = time.perf_counter()
     fill = make_fill(load_spec(row["spec"]))
@@ -305,7 +305,7 @@ def main():
         for rnd in range(args.rounds):
             order = codes[rnd % len(codes):] + codes[:rnd % len(codes)]   # alternate who goes first
             for (problem, size), (case_file, peer_input, par) in cases.items():
-                default_warmup = SILO_WARMUP[size] if problem == "silo" else SIZES[size]["warmup"]
+                default_warmup = SILO_WARMUP if problem == "silo" else SIZES[size]["warmup"]
                 warmup = args.warmup if args.warmup is not None else default_warmup
                 steps = args.steps if args.steps is not None else SIZES[size]["steps"]
                 for threads in args.threads:
