@@ -57,15 +57,18 @@ import time
 
 import numpy as np
 
+from silo_bench import DEFAULT_BENCH as KIT, load_case
+
 HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parent
-KIT = HERE / "kit"
+sys.path.insert(0, str(KIT / "common"))
+import make_geom  # noqa: E402  (the kit's mesh writer)
+from silo_params import RS as KIT_SILO_RADIUS  # noqa: E402
 CACHE = HERE / ".cache"
 CODES = ("silodem", "lammps-hooke-history", "lammps-granular", "liggghts")
 RHO, KN, GAMMA_N, GAMMA_T, MU = 2400.0, 2000.0, 0.03, 0.02, 0.55
 KT = 2.0 / 7.0 * KN
 SKIN_FRACTION = 0.2
-KIT_SILO_RADIUS = 22.5e-3
 SIZES = {"10k": dict(warmup=1000, steps=4000), "1e5": dict(warmup=200, steps=1000)}
 PROBLEMS = ("column", "silo")
 #: the silo discharge: orifice radius [m] per size, its start-up (untimed steps), the re-feeding
@@ -79,10 +82,7 @@ SILO_CODES = ("silodem", "liggghts")
 # ------------------------------------------------------------------ the packings
 def kit_packing():
     """The kit's 10,000-grain packing: (N, 4) x y z r [m] and the silo radius [m]."""
-    path = KIT / "cases" / "N10k" / "packing.txt"
-    if not path.is_file():
-        sys.exit(f"error: {path} not found (the benchmark kit ships it)")
-    return np.loadtxt(path), KIT_SILO_RADIUS
+    return load_case(KIT, "10k")[0], KIT_SILO_RADIUS
 
 
 def paper_packing():
@@ -154,8 +154,6 @@ def write_data_file(path, data, silo_radius, zlo=-0.002, ztop=None):
 def write_silo_case(folder: pathlib.Path, data, silo_radius, orifice_radius, ztop):
     """LIGGGHTS's silo discharge inputs in ``folder``: packing.data (box periodic in z from
     REFEED_BELOW to ztop) and the STL meshes of the cylinder and the plate with its orifice."""
-    sys.path.insert(0, str(KIT / "common"))
-    import make_geom
     folder.mkdir(parents=True, exist_ok=True)
     write_data_file(folder / "packing.data", data, silo_radius, zlo=REFEED_BELOW, ztop=ztop)
     make_geom.write_stl(str(folder / "cyl.stl"), make_geom.cylinder(ztop - 1e-3, radius=silo_radius), "cyl")
@@ -236,14 +234,20 @@ def parse_log(text: str):
     return int(atoms) * int(steps) / float(secs), contacts
 
 
+def run_silodem(case_file, threads, warmup, steps, env=None):
+    """(particle-steps per second, contacts per grain) of silodem on ``case_file`` in a fresh
+    process (``env``: its environment, e.g. another PYTHONPATH for the engine)."""
+    out = subprocess.run([sys.executable, __file__, "--measure-silodem", str(case_file), "--threads",
+                          str(threads), "--warmup", str(warmup), "--steps", str(steps)],
+                         capture_output=True, text=True, check=True, env=env).stdout
+    fields = dict(kv.split("=") for kv in out.split()[-2:])
+    return float(fields["particle_steps_per_s"]), float(fields["contacts_per_grain"])
+
+
 def run_one(code, case_file, data_file, par, threads, warmup, steps, work, problem="column"):
     """(particle-steps per second, contacts per grain) of one run of ``code`` in a fresh process."""
     if code == "silodem":
-        out = subprocess.run([sys.executable, __file__, "--measure-silodem", str(case_file), "--threads",
-                              str(threads), "--warmup", str(warmup), "--steps", str(steps)],
-                             capture_output=True, text=True, check=True).stdout
-        fields = dict(kv.split("=") for kv in out.split()[-2:])
-        return float(fields["particle_steps_per_s"]), float(fields["contacts_per_grain"])
+        return run_silodem(case_file, threads, warmup, steps)
     log = work / f"{code}.log"
     cmd = peer_command(code, peer_vars(code, par, data_file, threads, warmup, steps, problem), threads, log, problem)
     done = subprocess.run(cmd, capture_output=True, text=True, cwd=work)

@@ -22,6 +22,7 @@ import subprocess
 import sys
 import tempfile
 
+import compare_peers
 from compare_reference import DEFAULT_BENCH, run_ours
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
@@ -36,23 +37,10 @@ def run_on_fill(fill, orifice, threads, warmup, steps, env):
     return float(out.strip().splitlines()[-1].split()[-1])
 
 
-def run_on_column(case_file, threads, warmup, steps, env):
-    """Particle-steps per second of compare_peers.py's silodem side on a column (``env``: the
-    engine's PYTHONPATH)."""
-    out = subprocess.run([sys.executable, str(HERE / "compare_peers.py"), "--measure-silodem", str(case_file),
-                          "--threads", str(threads), "--warmup", str(warmup), "--steps", str(steps)],
-                         capture_output=True, text=True, check=True, env=env).stdout
-    return float(dict(kv.split("=") for kv in out.split())["particle_steps_per_s"])
-
-
 def column_case(size, folder: pathlib.Path) -> pathlib.Path:
-    """The column of compare_peers.py at ``size`` as the case file its silodem side reads."""
-    import numpy as np
-    import compare_peers
-    data, rs = compare_peers.kit_packing() if size == "10k" else compare_peers.paper_packing()
-    path = folder / f"column{size}.npz"
-    np.savez(path, positions=data[:, :3], radii=data[:, 3], silo_radius=rs)
-    return path
+    """The case file of compare_peers.py's closed-bottom column at ``size``."""
+    (case_file, _, _), = compare_peers.prepare_cases(["column"], [size], folder).values()
+    return case_file
 
 
 def main():
@@ -89,7 +77,7 @@ def main():
                     for name, src in sides.items():
                         env = dict(os.environ, PYTHONPATH=str(src))
                         if column is not None:
-                            speed[name] = run_on_column(column, threads, args.warmup, args.steps, env)
+                            speed[name] = compare_peers.run_silodem(column, threads, args.warmup, args.steps, env)[0]
                         elif args.fill is not None:
                             speed[name] = run_on_fill(args.fill, args.orifice, threads, args.warmup, args.steps, env)
                         else:
