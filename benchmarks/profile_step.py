@@ -16,7 +16,7 @@ import numpy as np
 import silodem
 from silodem.forces import RADIUS, all_pair_forces, particle_forces
 from silodem.integrator import kick_drift, scan
-from silodem.neighbours import rebuild
+from silodem.neighbours import rebuild, slot_particles
 
 from silo_bench import DEFAULT_BENCH, load_case, make_system
 
@@ -31,6 +31,7 @@ def profile(sim, steps):
     half_skin2 = (0.5 * s.skin) ** 2
     spent = dict.fromkeys(["kick_drift", "scan", "rebuild", "pair_forces", "particle_forces"], 0.0)
     nreb = 0
+    wpart = slot_particles(s._wstart)
     clock = time.perf_counter
     for k in range(steps):
         t = s.time + k * s.dt
@@ -52,13 +53,14 @@ def profile(sim, steps):
             s._pf = np.empty((3, npair))
             s._pt = np.empty((3, npair))
             s._pdel = np.empty(npair)
+            wpart = slot_particles(s._wstart)
             nreb += 1
         t3 = clock()
         all_pair_forces(s._pi, s._pj, s._pos, s._vel, s._omg, s._scal[RADIUS], s._hist, s._pf,
                     s._pt, s._pdel, par, s.dt)
         t4 = clock()
         particle_forces(s._pos, s._vel, s._omg, s._frc, s._trq, s._scal, s._start, s._rstart,
-                        s._rpair, s._pf, s._pt, s._pdel, s._wstart, s._wslot, s._wtype,
+                        s._rpair, s._pf, s._pt, s._pdel, s._wstart, wpart, s._wslot, s._wtype,
                         s._wpar, s._wsp, s._wdel,
                         s.wall_contact.as_array(), s.gravity, s.dt, 0.5 * s.dt)
         t5 = clock()

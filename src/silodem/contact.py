@@ -109,8 +109,9 @@ def contact_force(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, 
     Returns (fn, ftx, fty, ftz, sx, sy, sz): the normal force magnitude [N] (the force is
     -fn*n), the tangential force vector [N] and the updated spring displacement [m].
     Each law is written without branches (every quantity computed, then selected) so that
-    LLVM can vectorise a loop over contacts; the pair loop therefore calls the law of its
-    cap directly (forces.pair_forces, pair_forces_total), not this choice between them.
+    LLVM can vectorise a loop over contacts; the pair and wall-slot loops therefore call the
+    law of their cap directly (forces.pair_forces, wall_slot_forces and their total-cap
+    twins), not this choice between them.
     """
     if cap_total != 0.0:
         return contact_force_total(nx, ny, nz, delta, vcx, vcy, vcz, sx, sy, sz, kn, kt, gn, gt, mu, dt_spring)

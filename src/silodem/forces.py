@@ -1,13 +1,15 @@
-"""Force kernels: the pair loop over the flat Verlet list, and the per-particle pass that
-adds gravity and wall contacts and gathers each particle's pair forces in a fixed order
-(no atomics, so the sums do not depend on the number of threads)."""
+"""Force kernels: the loop over the flat Verlet list of pairs, the loop over the flat list of
+wall slots, and the per-particle pass that adds gravity to each particle's pair and wall
+forces, summed in a fixed order (no atomics, so the sums do not depend on the number of
+threads)."""
 import math
 
+import numpy as np
 from numba import prange
 
 from ._jit import inline_kernel, kernel, parallel_kernel
-from .contact import contact_force, contact_force_elastic, contact_force_total
-from .walls import wall_contact
+from .contact import contact_force_elastic, contact_force_total
+from .walls import wall_geometry
 
 # rows of the per-particle scalar array ``scal``
 RADIUS, MASS, INV_MASS, INV_INERTIA = 0, 1, 2, 3
@@ -98,21 +100,77 @@ def all_pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spri
         pair_forces(pi, pj, pos, vel, omg, rad, hist, pf, pt, pdel, par, dt_spring)
 
 
+@inline_kernel
+def _wall_slot_geometry(q, wpart, wslot, pos, vel, omg, rad, wtype, wpar):
+    """(delta, nx, ny, nz, a, vcx, vcy, vcz) of listed wall slot q: overlap [m], unit normal
+    towards the wall, lever arm r - delta [m] and the velocity of the contact point [m/s]."""
+    i = wpart[q]
+    w = wslot[q]
+    r = rad[i]
+    delta, nx, ny, nz = wall_geometry(wtype[w], wpar[w, 0], wpar[w, 1], wpar[w, 2], wpar[w, 3], wpar[w, 4],
+                                      wpar[w, 5], pos[0, i], pos[1, i], pos[2, i], r)
+    a = r - delta
+    vcx = vel[0, i] + a * (omg[1, i] * nz - omg[2, i] * ny)
+    vcy = vel[1, i] + a * (omg[2, i] * nx - omg[0, i] * nz)
+    vcz = vel[2, i] + a * (omg[0, i] * ny - omg[1, i] * nx)
+    return delta, nx, ny, nz, a, vcx, vcy, vcz
+
+
+@inline_kernel
+def _wall_slot_store(q, delta, nx, ny, nz, a, fn, ftx, fty, ftz, sx, sy, sz, wsp, wdel, wf, wt):
+    """Write slot q's spring, overlap, force and torque (zeros when apart)."""
+    touch = delta > 0.0
+    wsp[0, q] = sx if touch else 0.0
+    wsp[1, q] = sy if touch else 0.0
+    wsp[2, q] = sz if touch else 0.0
+    wdel[q] = delta if touch else 0.0
+    wf[0, q] = ftx - fn * nx if touch else 0.0
+    wf[1, q] = fty - fn * ny if touch else 0.0
+    wf[2, q] = ftz - fn * nz if touch else 0.0
+    wt[0, q] = a * (ny * ftz - nz * fty) if touch else 0.0
+    wt[1, q] = a * (nz * ftx - nx * ftz) if touch else 0.0
+    wt[2, q] = a * (nx * fty - ny * ftx) if touch else 0.0
+
+
 @parallel_kernel
-def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
-                    wstart, wslot, wtype, wpar, wsp, wdel, wall_par, gravity, dt_spring, half_kick):
+def wall_slot_forces(wpart, wslot, pos, vel, omg, rad, wtype, wpar, wsp, wdel, wf, wt, wall_par, dt_spring):
+    """Contact of every listed wall slot with its particle, elastic cap (branch-free, so that
+    LLVM vectorises the loop).
+
+    wpart (Q,): the particle of each listed slot; wslot (Q,): its wall slot.  Writes wf (3, Q):
+    force on the particle [N]; wt (3, Q): torque [N m]; wdel (Q,): overlap [m], 0 when apart;
+    wsp (3, Q): springs [m], updated in place.
+    """
+    kn, kt, gn, gt, mu = wall_par[0], wall_par[1], wall_par[2], wall_par[3], wall_par[4]
+    for q in prange(wpart.shape[0]):
+        delta, nx, ny, nz, a, vcx, vcy, vcz = _wall_slot_geometry(q, wpart, wslot, pos, vel, omg, rad, wtype, wpar)
+        fn, ftx, fty, ftz, sx, sy, sz = contact_force_elastic(
+            nx, ny, nz, delta, vcx, vcy, vcz, wsp[0, q], wsp[1, q], wsp[2, q], kn, kt, gn, gt, mu, dt_spring)
+        _wall_slot_store(q, delta, nx, ny, nz, a, fn, ftx, fty, ftz, sx, sy, sz, wsp, wdel, wf, wt)
+
+
+@parallel_kernel
+def wall_slot_forces_total(wpart, wslot, pos, vel, omg, rad, wtype, wpar, wsp, wdel, wf, wt, wall_par, dt_spring):
+    """wall_slot_forces with the total cap."""
+    kn, kt, gn, gt, mu = wall_par[0], wall_par[1], wall_par[2], wall_par[3], wall_par[4]
+    for q in prange(wpart.shape[0]):
+        delta, nx, ny, nz, a, vcx, vcy, vcz = _wall_slot_geometry(q, wpart, wslot, pos, vel, omg, rad, wtype, wpar)
+        fn, ftx, fty, ftz, sx, sy, sz = contact_force_total(
+            nx, ny, nz, delta, vcx, vcy, vcz, wsp[0, q], wsp[1, q], wsp[2, q], kn, kt, gn, gt, mu, dt_spring)
+        _wall_slot_store(q, delta, nx, ny, nz, a, fn, ftx, fty, ftz, sx, sy, sz, wsp, wdel, wf, wt)
+
+
+@parallel_kernel
+def particle_sums(vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel, wstart, wf, wt, gravity,
+                  half_kick):
     """Total force and torque on every particle, then (if half_kick > 0) v += half_kick*F/m.
 
     Gravity m*g, the particle's own pairs (start) and the pairs where it is second
-    (rstart/rpair), then the contacts with the wall slots in its wall list (wstart/wslot; same
-    law with the wall parameters ``wall_par``, lever arm r - delta), summed in that fixed order.
-    wdel (Q,) receives the overlaps [m] of the listed slots, wsp (3, Q) their springs [m].
-    One loop over the particles does all of it (longer than 60 lines on purpose): each
-    particle's sum is formed in one fixed order by one thread, which keeps the result
-    bitwise independent of the thread count, and its data is read once per step.
+    (rstart/rpair), then its listed wall slots (wstart; forces wf and torques wt), summed in
+    that fixed order.  Each particle's sum is formed in one fixed order by one thread, which
+    keeps the result bitwise independent of the thread count.
     """
-    kn, kt, gn, gt, mu, cap = wall_par[0], wall_par[1], wall_par[2], wall_par[3], wall_par[4], wall_par[5]
-    for i in prange(pos.shape[1]):
+    for i in prange(frc.shape[1]):
         r = scal[RADIUS, i]
         m = scal[MASS, i]
         fx = m * gravity[0]
@@ -139,31 +197,12 @@ def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt,
             ty += a * pt[1, p]
             tz += a * pt[2, p]
         for q in range(wstart[i], wstart[i + 1]):
-            w = wslot[q]
-            delta, nx, ny, nz = wall_contact(wtype[w], wpar[w], pos[0, i], pos[1, i], pos[2, i], r)
-            if delta <= 0.0:
-                wdel[q] = 0.0
-                wsp[0, q] = 0.0
-                wsp[1, q] = 0.0
-                wsp[2, q] = 0.0
-                continue
-            a = r - delta
-            vcx = vel[0, i] + a * (omg[1, i] * nz - omg[2, i] * ny)
-            vcy = vel[1, i] + a * (omg[2, i] * nx - omg[0, i] * nz)
-            vcz = vel[2, i] + a * (omg[0, i] * ny - omg[1, i] * nx)
-            fn, ftx, fty, ftz, sx, sy, sz = contact_force(
-                nx, ny, nz, delta, vcx, vcy, vcz, wsp[0, q], wsp[1, q], wsp[2, q],
-                kn, kt, gn, gt, mu, cap, dt_spring)
-            wsp[0, q] = sx
-            wsp[1, q] = sy
-            wsp[2, q] = sz
-            wdel[q] = delta
-            fx += ftx - fn * nx
-            fy += fty - fn * ny
-            fz += ftz - fn * nz
-            tx += a * (ny * ftz - nz * fty)
-            ty += a * (nz * ftx - nx * ftz)
-            tz += a * (nx * fty - ny * ftx)
+            fx += wf[0, q]
+            fy += wf[1, q]
+            fz += wf[2, q]
+            tx += wt[0, q]
+            ty += wt[1, q]
+            tz += wt[2, q]
         frc[0, i] = fx
         frc[1, i] = fy
         frc[2, i] = fz
@@ -179,3 +218,27 @@ def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt,
             omg[0, i] += ii * tx
             omg[1, i] += ii * ty
             omg[2, i] += ii * tz
+
+
+@kernel
+def particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
+                    wstart, wpart, wslot, wtype, wpar, wsp, wdel, wall_par, gravity, dt_spring, half_kick):
+    """Total force and torque on every particle (particle_sums), its wall contacts evaluated
+    first for the listed slots (wall_slot_forces, by the cap in wall_par[5]), then (if
+    half_kick > 0) v += half_kick*F/m.
+
+    wstart (N + 1): each particle's listed wall slots (CSR); wpart (Q,) the particle of each
+    (``neighbours.slot_particles``).  wdel (Q,) receives the overlaps [m] of the listed slots,
+    wsp (3, Q) their springs [m].
+    """
+    nslot = wslot.shape[0]
+    wf = np.empty((3, nslot))
+    wt = np.empty((3, nslot))
+    if wall_par[5] != 0.0:
+        wall_slot_forces_total(wpart, wslot, pos, vel, omg, scal[RADIUS], wtype, wpar, wsp, wdel, wf, wt,
+                               wall_par, dt_spring)
+    else:
+        wall_slot_forces(wpart, wslot, pos, vel, omg, scal[RADIUS], wtype, wpar, wsp, wdel, wf, wt,
+                         wall_par, dt_spring)
+    particle_sums(vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel, wstart, wf, wt, gravity,
+                  half_kick)

@@ -10,7 +10,7 @@ from numba import prange
 
 from ._jit import kernel, parallel_kernel
 from .forces import INV_INERTIA, INV_MASS, RADIUS, all_pair_forces, particle_forces
-from .neighbours import rebuild
+from .neighbours import rebuild, slot_particles
 
 N_EVENT_FIELDS = 7   # t, x, y, vx, vy, vz, direction (+1 upward, -1 downward)
 
@@ -118,6 +118,7 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
     n = pos.shape[1]
     disp2 = np.empty(n)
     flag = np.empty(n, dtype=np.uint8)
+    wpart = slot_particles(wstart)
     for s in range(nsteps):
         kick_drift(pos, vel, omg, frc, trq, scal, zprev, xref, disp2, flag, dt, zc, refeed_below)
         maxd2, ev_f, ev_i, nev = scan(t0 + s * dt, dt, pos, vel, ids, zprev, disp2, flag, zc,
@@ -131,10 +132,11 @@ def advance(nsteps, t0, dt, pos, vel, omg, frc, trq, scal, ids, xref, zprev,
             pf = np.empty((3, npair))
             pt = np.empty((3, npair))
             pdel = np.empty(npair)
+            wpart = slot_particles(wstart)
             nrebuild += 1
         all_pair_forces(pi, pj, pos, vel, omg, scal[RADIUS], hist, pf, pt, pdel, par, dt)
         particle_forces(pos, vel, omg, frc, trq, scal, start, rstart, rpair, pf, pt, pdel,
-                        wstart, wslot, wtype, wpar, wsp, wdel, wall_par, gravity, dt, 0.5 * dt)
+                        wstart, wpart, wslot, wtype, wpar, wsp, wdel, wall_par, gravity, dt, 0.5 * dt)
         done += 1
         if lost > 0:
             break

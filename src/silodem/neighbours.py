@@ -266,6 +266,16 @@ def wall_neighbours(pos, rad, skin, wtype, wpar, order, old_wstart, old_wslot, o
 
 
 @kernel
+def slot_particles(wstart):
+    """The particle of each listed wall slot (Q,), from the wall list's CSR offsets (N + 1)."""
+    wpart = np.empty(wstart[-1], dtype=np.int64)
+    for i in range(wstart.shape[0] - 1):
+        for q in range(wstart[i], wstart[i + 1]):
+            wpart[q] = i
+    return wpart
+
+
+@kernel
 def rebuild(order_cell_size, skin, pos, vel, omg, frc, trq, scal, ids, wtype, wpar,
             xref, old_start, old_pj, old_hist, old_wstart, old_wslot, old_wsp):
     """Sort the particles by cell, reorder every per-particle array in place, build the lists.

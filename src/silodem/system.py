@@ -20,7 +20,7 @@ import numpy as np
 
 from .forces import INV_INERTIA, INV_MASS, MASS, N_SCALARS, RADIUS, all_pair_forces, particle_forces
 from .integrator import N_EVENT_FIELDS, advance
-from .neighbours import rebuild
+from .neighbours import rebuild, slot_particles
 from .params import MAX_DT_FRACTION, PAPER_CONTACT, ContactParams, contact_time
 from .walls import WALL_TYPES, Cylinder, OrificePlate, encode_walls
 
@@ -329,7 +329,8 @@ class System:
                     self._hist, self._pf, self._pt, self._pdel, self.contact.as_array(), 0.0)
         particle_forces(self._pos, self._vel, self._omg, self._frc, self._trq, self._scal,
                         self._start, self._rstart, self._rpair, self._pf, self._pt, self._pdel,
-                        self._wstart, self._wslot, self._wtype, self._wpar, self._wsp, self._wdel,
+                        self._wstart, slot_particles(self._wstart), self._wslot, self._wtype, self._wpar,
+                        self._wsp, self._wdel,
                         self.wall_contact.as_array(), self.gravity, 0.0, 0.0)
 
     def step(self, n: int = 1) -> None:
@@ -467,7 +468,7 @@ class System:
 
     def _slot_particles(self) -> np.ndarray:
         """The column (internal index) of each listed wall slot (Q,)."""
-        return np.repeat(np.arange(self.n_particles), np.diff(self._wstart))
+        return slot_particles(self._wstart)
 
     def _upgrade(self, version: int) -> None:
         """Called by silodem.state after loading a file of an older format ``version``: wall

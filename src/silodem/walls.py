@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._jit import kernel
+from ._jit import inline_kernel
 
 PLANE, CYLINDER, ORIFICE_PLATE, RIM_FAR_POINT = 0, 1, 2, 3
 N_WALL_PARAMS = 6
@@ -108,42 +108,55 @@ def encode_walls(walls) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return types, params, owner
 
 
-@kernel
-def _radial(x, y):
-    """Distance from the z axis and the horizontal unit vector away from it ((1, 0) on it)."""
+@inline_kernel
+def wall_geometry(wtype, w0, w1, w2, w3, w4, w5, x, y, z, r):
+    """Overlap delta [m] (<= 0: no contact) and unit normal (towards the wall) of a sphere of
+    centre (x, y, z) and radius r with the wall slot of type ``wtype`` and parameters w0..w5
+    (``encode_walls``: a plane's point and normal; a cylinder's radius; a plate's height and
+    hole radius).
+
+    Written without branches (every type's geometry computed, then selected) so that LLVM
+    vectorises the flat loop over listed wall slots (forces.wall_slot_forces).  Off the axis the
+    horizontal unit vector away from it is (x, y) / rho; on it, (1, 0).
+    """
+    dpl = (x - w0) * w3 + (y - w1) * w4 + (z - w2) * w5          # plane: signed distance
     rho = math.sqrt(x * x + y * y)
-    if rho > 0.0:
-        return rho, x / rho, y / rho
-    return rho, 1.0, 0.0
-
-
-@kernel
-def wall_contact(wtype, wp, x, y, z, r):
-    """Overlap delta [m] (<= 0: no contact) and unit normal (towards the wall) of a sphere."""
-    if wtype == PLANE:
-        d = (x - wp[0]) * wp[3] + (y - wp[1]) * wp[4] + (z - wp[2]) * wp[5]
-        return r - d, -wp[3], -wp[4], -wp[5]
-    rho, ex, ey = _radial(x, y)
-    if wtype == CYLINDER:
-        return r - (wp[0] - rho), ex, ey, 0.0
-    dz = z - wp[0]
-    hole = wp[1]
-    if wtype == RIM_FAR_POINT:           # opposite rim point, only while over the hole
-        if rho >= hole:
-            return -1.0, 0.0, 0.0, -1.0
-        gx = -(hole + rho) * ex
-        gy = -(hole + rho) * ey
-        d = math.sqrt(gx * gx + gy * gy + dz * dz)
-        return r - d, gx / d, gy / d, -dz / d
-    # orifice plate: solid face or nearest rim point
-    if rho >= hole:                      # above or below the solid face
-        if dz >= 0.0:
-            return r - dz, 0.0, 0.0, -1.0
-        return r + dz, 0.0, 0.0, 1.0
-    gx = (hole - rho) * ex               # over the hole: nearest point of the rim circle
+    off_axis = rho > 0.0
+    ex = x / rho if off_axis else 1.0
+    ey = y / rho if off_axis else 0.0
+    dz = z - w0                                                # plate: height above it
+    hole = w1
+    over = rho < hole
+    # orifice plate over the hole: nearest point of the rim circle
+    gx = (hole - rho) * ex
     gy = (hole - rho) * ey
     gz = -dz
-    d = math.sqrt(gx * gx + gy * gy + gz * gz)
-    if d > 0.0:
-        return r - d, gx / d, gy / d, gz / d
-    return r, 0.0, 0.0, -1.0
+    gd = math.sqrt(gx * gx + gy * gy + gz * gz)
+    on_rim = gd > 0.0
+    # opposite rim point (in the vertical plane through the axis and the centre)
+    fx = -(hole + rho) * ex
+    fy = -(hole + rho) * ey
+    fd = math.sqrt(fx * fx + fy * fy + dz * dz)
+    above = dz >= 0.0
+    plate_delta = (r - gd if on_rim else r) if over else (r - dz if above else r + dz)
+    plate_nx = (gx / gd if on_rim else 0.0) if over else 0.0
+    plate_ny = (gy / gd if on_rim else 0.0) if over else 0.0
+    plate_nz = (gz / gd if on_rim else -1.0) if over else (-1.0 if above else 1.0)
+    far_delta = r - fd if over else -1.0                       # only while over the hole
+    far_nx = fx / fd if over else 0.0
+    far_ny = fy / fd if over else 0.0
+    far_nz = -dz / fd if over else -1.0
+    is_plane = wtype == PLANE
+    is_cylinder = wtype == CYLINDER
+    is_far = wtype == RIM_FAR_POINT
+    delta = r - dpl if is_plane else (r - (w0 - rho) if is_cylinder else (far_delta if is_far else plate_delta))
+    nx = -w3 if is_plane else (ex if is_cylinder else (far_nx if is_far else plate_nx))
+    ny = -w4 if is_plane else (ey if is_cylinder else (far_ny if is_far else plate_ny))
+    nz = -w5 if is_plane else (0.0 if is_cylinder else (far_nz if is_far else plate_nz))
+    return delta, nx, ny, nz
+
+
+@inline_kernel
+def wall_contact(wtype, wp, x, y, z, r):
+    """wall_geometry of the wall slot with parameter row ``wp`` (6,)."""
+    return wall_geometry(wtype, wp[0], wp[1], wp[2], wp[3], wp[4], wp[5], x, y, z, r)
