@@ -5,14 +5,15 @@ alternately with the baseline's and this tree's ``src`` (A B A B ..., because th
 noisy) and prints the per-round particle-steps per second, their ratio and the median ratio.
 The first run of each side also compiles its kernels (not timed: silo_bench times only the
 stepping after its warm-up).  With ``--fill``, each run is ``fill_step.py`` on that settled
-fill instead (the engine at the campaign's scale, e.g. 1.2e5 grains); with ``--column``, the
-closed-bottom column of ``compare_peers.py`` (10k: the kit's packing; 1e5: case A's pure fines
-in the paper's silo, 120,144 grains).
+fill instead (the engine at the campaign's scale, e.g. 1.2e5 grains); with ``--column`` or
+``--silo``, the closed-bottom column or the silo discharge of ``compare_peers.py`` (10k: the
+kit's packing; 1e5: case A's pure fines in the paper's silo, 120,144 grains).
 
     python benchmarks/compare_revisions.py --baseline HEAD --rounds 3 --threads 1 2
     python benchmarks/compare_revisions.py --fill results/paper_points/fills/A_chi1_s1.fill \
         --threads 1 --warmup 500 --steps 2000
     python benchmarks/compare_revisions.py --column 1e5 --threads 1 --warmup 200 --steps 1000
+    python benchmarks/compare_revisions.py --silo 1e5 --threads 1 --warmup 2000 --steps 1000
 """
 import argparse
 import os
@@ -37,9 +38,9 @@ def run_on_fill(fill, orifice, threads, warmup, steps, env):
     return float(out.strip().splitlines()[-1].split()[-1])
 
 
-def column_case(size, folder: pathlib.Path) -> pathlib.Path:
-    """The case file of compare_peers.py's closed-bottom column at ``size``."""
-    (case_file, _, _), = compare_peers.prepare_cases(["column"], [size], folder).values()
+def peer_case(problem, size, folder: pathlib.Path) -> pathlib.Path:
+    """The case file of compare_peers.py's ``problem`` ('column' or 'silo') at ``size``."""
+    (case_file, _, _), = compare_peers.prepare_cases([problem], [size], folder).values()
     return case_file
 
 
@@ -55,19 +56,22 @@ def main():
     ap.add_argument("--fill", type=pathlib.Path, help="a settled fill file: time fill_step.py on it instead")
     ap.add_argument("--orifice", type=float, default=0.015, help="with --fill: orifice radius [m]")
     ap.add_argument("--column", choices=["10k", "1e5"], help="time compare_peers.py's closed-bottom column instead")
+    ap.add_argument("--silo", choices=["10k", "1e5"], help="time compare_peers.py's silo discharge instead")
     args = ap.parse_args()
     if args.fill is not None and not args.fill.is_file():
         sys.exit(f"error: fill file {args.fill} not found")
-    if args.fill is not None and args.column is not None:
-        sys.exit("error: --fill and --column name two problems; give one")
+    named = [f"--{key}" for key in ("fill", "column", "silo") if getattr(args, key) is not None]
+    if len(named) > 1:
+        sys.exit(f"error: {' and '.join(named)} name {len(named)} problems; give one")
     with tempfile.TemporaryDirectory(prefix="silodem-baseline-") as tmp:
         wt = pathlib.Path(tmp) / "tree"
         subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", "-q", str(wt), args.baseline],
                        check=True)
         try:
             sides = {"baseline": wt / "src", "this tree": REPO / "src"}
-            column = column_case(args.column, pathlib.Path(tmp)) if args.column else None
-            case = args.fill or (f"column {args.column}" if column else args.case)
+            problem = "column" if args.column else "silo" if args.silo else None
+            peer = peer_case(problem, args.column or args.silo, pathlib.Path(tmp)) if problem else None
+            case = args.fill or (f"{problem} {args.column or args.silo}" if problem else args.case)
             print(f"baseline {args.baseline}, case {case}, {args.warmup}+{args.steps} steps")
             print(f"{'threads':>7s} {'round':>5s} {'baseline':>10s} {'this tree':>10s} {'ratio':>6s}")
             for threads in args.threads:
@@ -76,8 +80,8 @@ def main():
                     speed = {}
                     for name, src in sides.items():
                         env = dict(os.environ, PYTHONPATH=str(src))
-                        if column is not None:
-                            speed[name] = compare_peers.run_silodem(column, threads, args.warmup, args.steps, env)[0]
+                        if peer is not None:
+                            speed[name] = compare_peers.run_silodem(peer, threads, args.warmup, args.steps, env)[0]
                         elif args.fill is not None:
                             speed[name] = run_on_fill(args.fill, args.orifice, threads, args.warmup, args.steps, env)
                         else:
