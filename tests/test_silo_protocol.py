@@ -167,3 +167,39 @@ def test_reinsertion_puts_grains_at_rest_on_free_spots_above_the_surface(dischar
     np.testing.assert_array_equal(sim.masses, masses)
     assert disc.reinserted == N_OUT and disc.reinserted_mass == pytest.approx(masses[ids].sum(), rel=1e-12)
     assert np.all(pos[np.setdiff1d(np.arange(sim.n_particles), ids), 2] > -depth)   # nothing else moved below
+
+
+def test_reinsertion_takes_the_first_drawn_spot_free_of_every_grain(discharge):
+    """Each reinserted grain goes to the first of its drawn candidate spots (batches of 64, the
+    band raised by 2 r_c after a batch with none free) that overlaps no grain at all, those
+    placed before it included: searching only the grains near the band finds the same spots."""
+    disc = discharge
+    sim = disc.sim
+    ids = np.argsort(sim.positions[:, 2])[-N_OUT:]
+    depth = disc.v["discharge"]["reinsert_depth"]
+    sim.move_particles(ids, np.column_stack([np.zeros(N_OUT), np.zeros(N_OUT), -depth - 1e-3 - 4e-3 * np.arange(N_OUT)]))
+    rng = np.random.default_rng()
+    rng.bit_generator.state = disc.rng.bit_generator.state
+    a = sim.internal_arrays()
+    slots = np.flatnonzero(a["position"][2] < -depth)
+    pos, rad = sim.positions.copy(), sim.radii
+    grains = a["particle"][slots]
+    pos[grains] = 1e30
+    rs, rc, base = disc.v["silo_radius"], disc.v["r_coarse"], disc.surface()
+    want = []
+    for g in grains:
+        band = 0.0
+        while True:
+            rho = (rs - rad[g]) * np.sqrt(rng.random(64))
+            phi = 2 * np.pi * rng.random(64)
+            cand = np.column_stack([rho * np.cos(phi), rho * np.sin(phi),
+                                    rng.uniform(base + rc + band, base + 2 * rc + band, 64)])
+            d2 = np.sum((cand[:, None, :] - pos[None, :, :]) ** 2, axis=2)
+            free = np.flatnonzero(np.all(d2 >= (rad[g] + rad[None, :]) ** 2, axis=1))
+            if free.size:
+                break
+            band += 2 * rc
+        pos[g] = cand[free[0]]
+        want.append(cand[free[0]])
+    disc._reinsert()
+    np.testing.assert_array_equal(sim.positions[grains], np.array(want))

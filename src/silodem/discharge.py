@@ -241,11 +241,18 @@ class Discharge:
         if not self.v["discharge"]["reinsertion"]:
             self._park(ids, masses)
             return
-        pos = a["position"].copy()
-        pos[:, slots] = 1e30                         # the grains being moved do not block
-        rad = a["radius"]
         rs, rc = self.v["silo_radius"], self.v["r_coarse"]
         base = self.surface()
+        # Spots are drawn from base + rc up; a grain more than 2 r_max below that cannot touch
+        # one, so only the grains above that level (with a margin; not the ones being moved)
+        # are searched, then each grain once placed: the same spots as a search over every
+        # grain, found sooner.
+        moving = np.zeros(z.size, dtype=bool)
+        moving[slots] = True
+        near = np.flatnonzero((z > base + rc - 2.1 * float(a["radius"].max())) & ~moving)
+        pos = np.full((3, near.size + ids.size), 1e30)     # grains not yet placed block nothing
+        pos[:, :near.size] = a["position"][:, near]
+        rad = np.concatenate([a["radius"][near], radii])
         new = np.empty((ids.size, 3))
         for k, r in enumerate(radii):
             band = 0.0
@@ -256,7 +263,7 @@ class Discharge:
                     break
                 band += 2 * rc
             new[k] = cand[hit]
-            pos[:, slots[k]] = new[k]
+            pos[:, near.size + k] = new[k]
         self.sim.move_particles(ids, new)
         self.reinserted += ids.size
         self.reinserted_mass += float(masses.sum())
