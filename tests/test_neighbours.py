@@ -381,3 +381,25 @@ def test_wall_springs_are_carried_over_a_rebuild():
         np.testing.assert_array_equal(sim.wall_contacts()[key], twin.wall_contacts()[key], err_msg=key)
     np.testing.assert_allclose(sim.wall_contacts()["overlap"], twin.wall_contacts()["overlap"], rtol=1e-9)
     np.testing.assert_allclose(sim.forces, twin.forces, rtol=0, atol=1e-12)
+
+
+def test_verlet_particle_with_more_pairs_than_the_scratch_slots():
+    """A coarse sphere under a cap of fines, all of them within its reach and later in the cell
+    order, holds more pairs than the rebuild's scratch list has slots: its list is scanned
+    again and is still exact, as are its neighbours'."""
+    from silodem.neighbours import SCRATCH_SLOTS
+    rng = np.random.default_rng(6000)
+    big, small = 5e-3, 0.5e-3
+    pos, rad = [np.zeros(3)], [big]
+    shell = big + small + 0.05 * small
+    while len(rad) < 3 * SCRATCH_SLOTS:
+        u = rng.normal(size=3)
+        u[2] = abs(u[2]) + 0.3
+        p = shell * u / np.linalg.norm(u)
+        if len(pos) == 1 or np.all(np.sum((np.array(pos[1:]) - p) ** 2, axis=1) >= (2 * small) ** 2):
+            pos.append(p)
+            rad.append(small)
+    pos, rad = np.array(pos), np.array(rad)
+    sim = static_system(pos, rad)
+    got = assert_verlet_exact(sim, pos, rad)
+    assert sum(1 for i, j in got if 0 in (i, j)) == len(rad) - 1 > SCRATCH_SLOTS

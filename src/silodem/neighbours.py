@@ -12,7 +12,7 @@ a contact whose history would not survive a rebuild is counted and reported by t
 import numpy as np
 from numba import prange
 
-from ._jit import kernel, parallel_kernel
+from ._jit import inline_kernel, kernel, parallel_kernel
 from .walls import ORIFICE_PLATE, RIM_FAR_POINT, wall_contact
 
 
@@ -75,9 +75,32 @@ def sort_by_cell(pos, cell_size):
     return order, cell_start, cell_of, nx, ny, nz
 
 
+#: Slots per particle of the rebuild's scratch list: a particle with more pairs than this is
+#: scanned a second time (its count known) instead.
+SCRATCH_SLOTS = 16
+
+
+@inline_kernel
+def _scan_row(j0, j1, xi, yi, zi, ri, pos, rad, out, offset, limit, count):
+    """Append the j in [j0, j1) within reach of (xi, yi, zi) (reach ri + r_j) to out[offset:],
+    branch-free: every candidate is written at the next free slot (the last of ``limit`` slots
+    once they are full) and counted only when within reach.  Returns the new count."""
+    for j in range(j0, j1):
+        ddx = pos[0, j] - xi
+        ddy = pos[1, j] - yi
+        ddz = pos[2, j] - zi
+        cut = ri + rad[j]
+        out[offset + (count if count < limit else limit - 1)] = j
+        count += 1 if ddx * ddx + ddy * ddy + ddz * ddz < cut * cut else 0
+    return count
+
+
 @kernel
-def _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, out, offset):
-    """Count (out is None-like: offset < 0) or write the j > i within the skin of particle i."""
+def _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, out, offset, limit):
+    """Count the j > i within the skin of particle i and write the first ``limit`` of them to
+    out[offset:offset + limit] (one slot more is written to: ``limit`` must exceed the count
+    for the list to be whole).  The cells of a row of the half stencil are consecutive in the
+    sorted order, so each row is one range of j, in the order of a cell-by-cell scan."""
     c = cell_of[i]
     cx = c % nx
     cy = (c // nx) % ny
@@ -86,36 +109,22 @@ def _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, out, of
     yi = pos[1, i]
     zi = pos[2, i]
     ri = rad[i] + skin
-    count = 0
+    x_lo = max(cx - 1, 0)
+    x_hi = min(cx + 1, nx - 1)
+    count = _scan_row(i + 1, cell_start[c - cx + x_hi + 1], xi, yi, zi, ri, pos, rad, out, offset, limit, 0)
     for dz in range(0, 2):
         z2 = cz + dz
         if z2 >= nz:
             continue
         for dy in range(-1, 2):
-            if dz == 0 and dy < 0:
+            if dz == 0 and dy < 1:
                 continue
             y2 = cy + dy
             if y2 < 0 or y2 >= ny:
                 continue
-            for dx in range(-1, 2):
-                if dz == 0 and dy == 0 and dx < 0:
-                    continue
-                x2 = cx + dx
-                if x2 < 0 or x2 >= nx:
-                    continue
-                c2 = x2 + nx * (y2 + ny * z2)
-                first = cell_start[c2]
-                if c2 == c:
-                    first = i + 1
-                for j in range(first, cell_start[c2 + 1]):
-                    ddx = pos[0, j] - xi
-                    ddy = pos[1, j] - yi
-                    ddz = pos[2, j] - zi
-                    cut = ri + rad[j]
-                    if ddx * ddx + ddy * ddy + ddz * ddz < cut * cut:
-                        if offset >= 0:
-                            out[offset + count] = j
-                        count += 1
+            row = nx * (y2 + ny * z2)
+            count = _scan_row(cell_start[row + x_lo], cell_start[row + x_hi + 1], xi, yi, zi, ri, pos, rad,
+                              out, offset, limit, count)
     return count
 
 
@@ -123,26 +132,32 @@ def _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, out, of
 def build_pairs(pos, rad, skin, cell_start, cell_of, nx, ny, nz):
     """Half Verlet list of sorted particles: pairs i < j closer than r_i + r_j + skin.
 
-    Returns (start, pi, pj): pairs of particle i are start[i]:start[i+1], in a fixed order.
+    One scan per particle into a scratch list of SCRATCH_SLOTS slots (a particle with more
+    pairs is scanned again once its count is known).  Returns (start, pi, pj): pairs of
+    particle i are start[i]:start[i+1], in a fixed order.
     """
     n = pos.shape[1]
-    dummy = np.empty(0, dtype=np.int64)
+    scratch = np.empty(n * SCRATCH_SLOTS, dtype=np.int32)
     counts = np.empty(n, dtype=np.int64)
     for i in prange(n):
-        counts[i] = _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, dummy, -1)
+        counts[i] = _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, scratch,
+                                     i * SCRATCH_SLOTS, SCRATCH_SLOTS)
     start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
         start[i + 1] = start[i] + counts[i]
     npair = start[n]
-    pj64 = np.empty(npair, dtype=np.int64)
-    for i in prange(n):
-        _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, pj64, start[i])
     pi = np.empty(npair, dtype=np.int32)
     pj = np.empty(npair, dtype=np.int32)
     for i in prange(n):
-        for p in range(start[i], start[i + 1]):
-            pi[p] = i
-            pj[p] = pj64[p]
+        k = counts[i]
+        if k < SCRATCH_SLOTS:
+            row = scratch[i * SCRATCH_SLOTS:i * SCRATCH_SLOTS + k]
+        else:
+            row = np.empty(k + 1, dtype=np.int32)
+            _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, row, 0, k + 1)
+        for m in range(k):
+            pi[start[i] + m] = i
+            pj[start[i] + m] = row[m]
     return start, pi, pj
 
 
