@@ -97,10 +97,10 @@ def _scan_row(j0, j1, xi, yi, zi, ri, pos, rad, out, offset, limit, count):
 
 @kernel
 def _scan_neighbours(i, pos, rad, skin, cell_start, cell_of, nx, ny, nz, out, offset, limit):
-    """Count the j > i within the skin of particle i and write the first ``limit`` of them to
-    out[offset:offset + limit] (one slot more is written to: ``limit`` must exceed the count
-    for the list to be whole).  The cells of a row of the half stencil are consecutive in the
-    sorted order, so each row is one range of j, in the order of a cell-by-cell scan."""
+    """Count the j > i within the skin of particle i, writing them to out[offset:offset + limit]:
+    the list there is whole when the count is below ``limit`` (the slots after it hold rejected
+    candidates).  The cells of a row of the half stencil are consecutive in the sorted order,
+    so each row is one range of j, in the order of a cell-by-cell scan."""
     c = cell_of[i]
     cx = c % nx
     cy = (c // nx) % ny

@@ -329,7 +329,7 @@ class System:
                     self._hist, self._pf, self._pt, self._pdel, self.contact.as_array(), 0.0)
         particle_forces(self._pos, self._vel, self._omg, self._frc, self._trq, self._scal,
                         self._start, self._rstart, self._rpair, self._pf, self._pt, self._pdel,
-                        self._wstart, slot_particles(self._wstart), self._wslot, self._wtype, self._wpar,
+                        self._wstart, self._slot_particles(), self._wslot, self._wtype, self._wpar,
                         self._wsp, self._wdel,
                         self.wall_contact.as_array(), self.gravity, 0.0, 0.0)
 
