@@ -57,6 +57,7 @@ import time
 
 import numpy as np
 
+from discharge_step import point_spec
 from silo_bench import DEFAULT_BENCH as KIT, load_case
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -98,28 +99,24 @@ def paper_packing():
 def make_paper_packing(path: pathlib.Path):
     """Pour and settle point A at chi_f = 1, seed 1 of config/paper_points.yaml with silodem's
     fill (2 threads) and save its positions and radii with their provenance."""
-    import yaml
     import silodem
     from silodem.filling import make_fill
     from silodem.provenance import provenance
-    from silodem.spec import load_spec
-    from siloflow.studies import paper_points_table
 
-    config = yaml.safe_load((REPO / "config" / "paper_points.yaml").read_text())
-    (row,) = [r for r in paper_points_table(config) if r["name"] == "A_chi1_s1"]
-    print(f"making the 1e5 packing (point {row['name']} of config/paper_points.yaml), once: "
+    spec, values = point_spec("A_chi1_s1")
+    print(f"making the 1e5 packing (point A_chi1_s1 of config/paper_points.yaml), once: "
           f"about 4 min on 2 cores, kept in {path}", flush=True)
     silodem.set_threads(min(2, os.cpu_count() or 1))
     start = time.perf_counter()
-    fill = make_fill(load_spec(row["spec"]))
+    fill = make_fill(spec)
     spent = time.perf_counter() - start
     system = fill.system
-    info = dict(provenance(), fill_spec=row["spec"], fill_wall_s=round(spent, 1), host=platform.node(),
+    info = dict(provenance(), fill_spec=values, fill_wall_s=round(spent, 1), host=platform.node(),
                 date=datetime.date.today().isoformat())
     CACHE.mkdir(exist_ok=True)
     tmp = path.with_suffix(".tmp.npz")
     np.savez_compressed(tmp, positions=system.positions, radii=system.radii,
-                        silo_radius=float(row["spec"]["silo_radius"]), provenance=json.dumps(info, default=str))
+                        silo_radius=float(values["silo_radius"]), provenance=json.dumps(info, default=str))
     tmp.replace(path)
     print(f"made {system.n_particles} grains in {spent:.0f} s", flush=True)
 

@@ -100,11 +100,10 @@ def measure(path: pathlib.Path, threads: int, steps: int) -> dict:
 
     disc.run_chunk()                 # untimed: compiles the kernels if the cache is cold
     sim.step = timed_step
-    first, rebuilds = disc.steps_run, sim.rebuilds
-    start = time.perf_counter()
+    first, rebuilds, wall_first = disc.steps_run, sim.rebuilds, disc.wall_s
     while disc.steps_run - first < steps and disc.status == "running":
         disc.run_chunk()
-    wall = time.perf_counter() - start
+    wall = disc.wall_s - wall_first                # the chunks' own wall time, as the run file's
     done = disc.steps_run - first
     return dict(grains=sim.n_particles, steps=done, job_particle_steps_per_s=sim.n_particles * done / wall,
                 engine_particle_steps_per_s=sim.n_particles * done / engine[0],

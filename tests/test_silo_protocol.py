@@ -3,6 +3,7 @@ exact sphere-slab volume of the bulk probe, the settled and the fill-equivalent 
 heights, the speed cap of the fill, the random non-overlapping placement, and reinsertion
 (free spots, inside the silo, one to two coarse radii above the surface, at rest, species and
 mass kept).  Small systems built directly, no settling."""
+import copy
 import math
 
 import numpy as np
@@ -178,8 +179,7 @@ def test_reinsertion_takes_the_first_drawn_spot_free_of_every_grain(discharge):
     ids = np.argsort(sim.positions[:, 2])[-N_OUT:]
     depth = disc.v["discharge"]["reinsert_depth"]
     sim.move_particles(ids, np.column_stack([np.zeros(N_OUT), np.zeros(N_OUT), -depth - 1e-3 - 4e-3 * np.arange(N_OUT)]))
-    rng = np.random.default_rng()
-    rng.bit_generator.state = disc.rng.bit_generator.state
+    twin = copy.deepcopy(disc)                              # draws the same candidates
     a = sim.internal_arrays()
     slots = np.flatnonzero(a["position"][2] < -depth)
     pos, rad = sim.positions.copy(), sim.radii
@@ -190,10 +190,7 @@ def test_reinsertion_takes_the_first_drawn_spot_free_of_every_grain(discharge):
     for g in grains:
         band = 0.0
         while True:
-            rho = (rs - rad[g]) * np.sqrt(rng.random(64))
-            phi = 2 * np.pi * rng.random(64)
-            cand = np.column_stack([rho * np.cos(phi), rho * np.sin(phi),
-                                    rng.uniform(base + rc + band, base + 2 * rc + band, 64)])
+            cand = twin._candidates(64, rs - rad[g], base + rc + band, base + 2 * rc + band)
             d2 = np.sum((cand[:, None, :] - pos[None, :, :]) ** 2, axis=2)
             free = np.flatnonzero(np.all(d2 >= (rad[g] + rad[None, :]) ** 2, axis=1))
             if free.size:
