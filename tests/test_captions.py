@@ -42,21 +42,21 @@ def test_each_caption_holds_its_claims_with_ours_beside_the_papers(shipped):
                 assert value in page, (name, value)
             shown.add(r.Index)
     assert shown == set(frame.index)
-    assert "8.524" in captions["fig7"] and "8.84 +- 0.38" in captions["fig7"]
+    assert "8.524" in captions["fig7"] and "rule: value, joint" in captions["fig7"]
 
 
 def test_a_claim_on_no_captioned_figure_is_an_error(shipped):
     frame, _ = shipped
     moved = frame.copy()
-    moved.loc[moved.index[0], "figure"] = "9"
-    with pytest.raises(ValueError, match=r"figure \['9'\] belong to no caption"):
+    moved.loc[moved.index[0], "key"] = "unknown_claim"
+    with pytest.raises(ValueError, match=r"rows \['unknown_claim'\] belong to no caption"):
         figure_captions(moved, {n: "x" for n in FIGURE_ROWS})
 
 
 def test_markup_in_a_claim_is_shown_as_text():
     """Asterisks, bars, backquotes, a trailing underscore and Jinja braces in a row stay text."""
     import pandas as pd
-    row = dict(claim="W_ on *both* |cases| `x`", figure="2", paper="{{ 1 }}", tolerance="-", campaign="2 +- 1",
+    row = dict(key="w_rises", claim="W_ on *both* |cases| `x`", figure="2", paper="{{ 1 }}", rule="-", campaign="2 +- 1",
                points="-", verdict="campaign: agrees", reason="r_e_ and *d_32* |x| `y`")
     page = html.unescape(render(caption("Fig. 2: W.", pd.DataFrame([row]))))
     assert "W_ on *both* |cases| `x`" in page and "{{ 1 }}" in page

@@ -1,6 +1,7 @@
 """Report captions with our numbers beside the paper's: a figure's description (its
 workflow/report/*.rst) followed by the reproduction table's rows for that figure (the paper's
-value, the configured campaign's and the ten points' values with errors, the verdict).
+value and the rule, the configured campaign's and the ten points' values with errors, the
+verdict); which rows a caption shows follows from each claim's figure (siloflow.claims).
 
 The captions are reStructuredText that Snakemake renders through Jinja2 and docutils; the rows
 are escaped for both (``caption``).
@@ -9,18 +10,21 @@ from __future__ import annotations
 
 import pandas as pd
 
-#: report captions built from reproduction-table rows: caption name -> the table's ``figure``
-#: values it shows (a row on Figs. 4 and 8 appears under both and under the effective size)
-FIGURE_ROWS = {
-    "fig2": ("2",),
-    "fig3": ("3b",),
-    "fig4": ("4", "4, 8"),
-    "fig5": ("5", "5b"),
-    "fig6": ("6a", "6b"),
-    "fig7": ("7b",),
-    "fig8": ("8", "4, 8"),
-    "effective_size": ("4, 8",),
-}
+from .claims import CLAIMS
+
+
+def figure_rows(claims=CLAIMS) -> dict:
+    """{caption name: the claim keys it shows, in table order} from each claim's captions (a
+    row on Figs. 4 and 8 appears under both)."""
+    out = {}
+    for c in claims:
+        for name in c.captions:
+            out.setdefault(name, []).append(c.key)
+    return {name: tuple(keys) for name, keys in sorted(out.items())}
+
+
+#: report captions built from reproduction-table rows: caption name -> the claim keys it shows
+FIGURE_ROWS = figure_rows()
 
 
 def _rst(text: str) -> str:
@@ -35,18 +39,18 @@ def _rst(text: str) -> str:
 
 def rows_for(frame: pd.DataFrame, name: str) -> pd.DataFrame:
     """The reproduction-table rows that caption ``name`` shows, in table order."""
-    return frame[frame["figure"].astype(str).isin(FIGURE_ROWS[name])]
+    return frame[frame["key"].astype(str).isin(FIGURE_ROWS[name])]
 
 
 def caption(description: str, rows: pd.DataFrame) -> str:
-    """The description, then one bullet per row: claim, the paper's value (and the tolerance it
-    states), the campaign's and the ten points' values, the verdict and its reason."""
+    """The description, then one bullet per row: claim, the paper's value and the row's rule,
+    the campaign's and the ten points' values, the verdict and its reason."""
     text = description.rstrip() + "\n"
     if rows.empty:
         return text
     items = []
     for r in rows.itertuples():
-        paper = r.paper if r.tolerance in ("", "-") else f"{r.paper} (tolerance: {r.tolerance})"
+        paper = f"{r.paper} (rule: {r.rule})"
         parts = [f"paper {paper}", f"campaign {r.campaign or '-'}", f"ten points {r.points or '-'}",
                  f"verdict: {r.verdict}"]
         if r.reason:
@@ -60,17 +64,17 @@ def caption(description: str, rows: pd.DataFrame) -> str:
 def figure_captions(frame: pd.DataFrame, descriptions: dict) -> dict:
     """{name: caption} for every name of ``FIGURE_ROWS`` from {name: description text}.
 
-    Raises ValueError naming a table ``figure`` value that no caption shows, so a new claim
-    cannot drop out of the report unnoticed."""
-    shown = {f for values in FIGURE_ROWS.values() for f in values}
-    unknown = sorted(set(frame["figure"].astype(str)) - shown)
+    Raises ValueError naming a table row (claim key) that no caption shows, so a claim cannot
+    drop out of the report unnoticed."""
+    shown = {k for values in FIGURE_ROWS.values() for k in values}
+    unknown = sorted(set(frame["key"].astype(str)) - shown)
     if unknown:
-        raise ValueError(f"reproduction rows with figure {unknown} belong to no caption; "
-                         f"captions show {sorted(shown)} (siloflow.captions.FIGURE_ROWS)")
+        raise ValueError(f"reproduction rows {unknown} belong to no caption; the claims' figures give the "
+                         f"captions {sorted(FIGURE_ROWS)} (siloflow.captions.FIGURE_ROWS)")
     missing = sorted(set(FIGURE_ROWS) - set(descriptions))
     if missing:
         raise ValueError(f"no description for caption(s) {missing}")
     return {name: caption(descriptions[name], rows_for(frame, name)) for name in FIGURE_ROWS}
 
 
-__all__ = ["FIGURE_ROWS", "rows_for", "caption", "figure_captions"]
+__all__ = ["FIGURE_ROWS", "figure_rows", "rows_for", "caption", "figure_captions"]

@@ -51,9 +51,10 @@ def _parser():
     t.add_argument("--config", metavar="YAML",
                    help="the paper-points config that made it (default: config.yaml beside POINTS)")
     r = sub.add_parser("reproduction-table", help="the README's reproduction table (Markdown) of a reproduction.csv",
-                       description="One Markdown line per claim of the paper in REPRODUCTION (results/"
-                                   "reproduction.csv): the paper's value, the default campaign's and the ten "
-                                   "points', the verdict; the reasons below.")
+                       description="One Markdown line per claim in REPRODUCTION (results/"
+                                   "reproduction.csv): the paper's value, the rule, the default campaign's and "
+                                   "the ten points' values, the verdict; the claims of the paper first, the "
+                                   "project's own comparisons after them, the reasons below.")
     r.add_argument("reproduction", help="reproduction.csv (rule reproduction)")
     return ap
 

@@ -23,6 +23,13 @@ def read_datasets(paths) -> dict:
     return out
 
 
+def read_netcdf(path):
+    """One netCDF file as an xarray Dataset (loaded into memory, file closed)."""
+    import xarray as xr
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
 def read_table(path) -> pd.DataFrame:
     """A CSV table written by write_csv_atomic (provenance lines '# ...' skipped)."""
     return pd.read_csv(path, comment="#")

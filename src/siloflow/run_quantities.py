@@ -59,7 +59,7 @@ def run_quantities(path, dr_fraction: float = 1.0, blocks: int = 10) -> dict:
             nu, nu_err = pfit.value("nu"), pfit.error("nu")
             out["phi_c"] = (pfit.value("phi_c"), pfit.error("phi_c"))
             out["phi_exponent"] = (1.0 / nu, nu_err / nu**2)
-        out["fine_fraction_ratio"] = _fine_fraction_ratio(ds, run, chi, R)
+        out["fine_fraction_ratio"] = fine_fraction_ratio(ds, run, chi, R)
     spec = json.loads(ds.attrs["runs"])[0]
     out["meta"] = dict(status=attrs["status"], n_particles=int(attrs["n_particles"]),
                        r_e=float(run.r_e), R_prime=float(run.R_prime), rho=rho,
@@ -71,7 +71,7 @@ def run_quantities(path, dr_fraction: float = 1.0, blocks: int = 10) -> dict:
     return out
 
 
-def _fine_fraction_ratio(ds, run, chi, R):
+def fine_fraction_ratio(ds, run, chi, R):
     """Fine number fraction of the steady crossings inside r = R - r_c, over the bulk's
     (1: no radial segregation at the outlet); binomial error.  NaN for one species."""
     if not 0 < chi < 1:

@@ -7,7 +7,6 @@ from typing import Callable
 import silodem
 import siloflow
 from siloflow.captions import FIGURE_ROWS as CAPTIONED
-from siloflow.reproduction import FINE_PULL_LIMIT
 from siloflow.campaign import check_specs, fill_spec, path_number, run_spec, run_table
 from silodem.spec import SpecError
 

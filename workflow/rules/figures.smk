@@ -96,20 +96,24 @@ rule paper_points_comparison:
         "../scripts/paper_points_comparison.py"
 
 
-# Does it reproduce the paper?  One row per claim (siloflow.reproduction): the default
-# campaign's and the ten points' values beside the paper's, with a verdict; the relative seed
-# scatter of one run comes from a seed reference (config key seed_scatter_reference).
+# Does it reproduce the paper?  One row per claim (siloflow.claims): the default campaign's
+# and the ten points' values beside the paper's, each judged by the claim's rule; the relative
+# seed scatter of one run comes from a seed reference (config key seed_scatter_reference); the
+# rows beyond the paper read the shipped sensitivity study and the three codes' flow rate.
 rule reproduction:
     input:
         **ANALYSIS,
+        profile_fits=rules.fit.output.profile_fits,
         effective=rules.effective_size.output.table,
         seed_reference=SEED_SCATTER_INPUT,
+        sensitivity="reference/sensitivity/sensitivity.csv",
+        peers="reference/peer_flow_rate/flow_rate.csv",
         **PP_INPUT,
     output:
         table=report("results/reproduction.csv", caption="../report/reproduction.rst", category="Constants"),
         markdown="results/reproduction.md",
     params:
-        max_fine_pull=config.get("checks", {}).get("claims", {}).get("fine_fraction_max_pull", FINE_PULL_LIMIT),
+        cases=CASES,
         analysis_version=ANALYSIS_VERSION,
     log:
         "results/logs/reproduction.log",
