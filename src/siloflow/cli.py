@@ -3,8 +3,9 @@ results folder's fitted constants or the paper's; siloflow.predict) and ``silofl
 compare-points`` (two paper-points tables of the same runs, run by run:
 siloflow.paper_points.protocol_comparison), ``siloflow points-table`` (the README's
 point-by-point table of a paper-points table, Markdown: siloflow.paper_points.markdown_table)
-and ``siloflow reproduction-table`` (the README's reproduction table of a reproduction.csv:
-siloflow.reproduction.markdown_table).
+``siloflow merge-points`` (one reduction of several seeds' paper-points reductions:
+siloflow.paper_points.merge_reductions) and ``siloflow reproduction-table`` (the README's
+reproduction table of a reproduction.csv: siloflow.reproduction.markdown_table).
 
 Bad input ends in one line ``siloflow: error: ...`` and exit code 2; warnings (an R' outside
 the fitted range) go to stderr as ``siloflow: warning: ...``.
@@ -50,6 +51,12 @@ def _parser():
     t.add_argument("points", help="points.csv of a paper-points reduction")
     t.add_argument("--config", metavar="YAML",
                    help="the paper-points config that made it (default: config.yaml beside POINTS)")
+    m = sub.add_parser("merge-points", help="one paper-points reduction of several seeds' reductions",
+                       description="Joins paper-points reductions of other seeds of the same points (each a "
+                                   "folder with points.csv and points_<group>.nc) into OUT: points.csv "
+                                   "concatenated, comparison.csv remade, the datasets joined along seed.")
+    m.add_argument("out", help="folder to write (created)")
+    m.add_argument("folders", nargs="+", help="reduction folders (e.g. reference/paper_points results/paper_points)")
     r = sub.add_parser("reproduction-table", help="the README's reproduction table (Markdown) of a reproduction.csv",
                        description="One Markdown line per claim in REPRODUCTION (results/"
                                    "reproduction.csv): the paper's value, the rule, the default campaign's and "
@@ -87,22 +94,10 @@ def _points_table(args) -> int:
     return 0
 
 
-def _header(path) -> dict:
-    """The '# key: value' provenance lines on top of a CSV table."""
-    head = {}
-    with open(path) as f:
-        for line in f:
-            if not line.startswith("# "):
-                break
-            key, _, value = line[2:].partition(": ")
-            head[key] = value.strip()
-    return head
-
-
 def _compare_points(args) -> int:
     import pandas as pd
 
-    from .io import read_table
+    from .io import provenance_lines, read_table
     from .paper_points import protocol_comparison
     try:
         table = protocol_comparison(read_table(args.points), read_table(args.baseline), args.groups)
@@ -116,9 +111,20 @@ def _compare_points(args) -> int:
         extra = {}
         for role, path in (("points", args.points), ("baseline", args.baseline)):
             extra[role] = path
-            extra[f"{role}_git_revision"] = _header(path).get("git_revision", "unknown")
+            extra[f"{role}_git_revision"] = provenance_lines(path).get("git_revision", "unknown")
         extra["groups"] = " ".join(args.groups) if args.groups else "all"
         write_csv_atomic(table, args.out, extra=extra)
+    return 0
+
+
+def _merge_points(args) -> int:
+    from .paper_points import merge_reductions
+    try:
+        points = merge_reductions(args.folders, args.out)
+    except (OSError, ValueError, KeyError) as exc:
+        print(f"siloflow: error: merge-points: {exc}", file=sys.stderr)
+        return 2
+    print(f"{args.out}: {len(points)} runs, seeds {sorted(points.seed.unique().tolist())}")
     return 0
 
 
@@ -130,6 +136,8 @@ def main(argv=None) -> int:
         return _points_table(args)
     if args.command == "reproduction-table":
         return _reproduction_table(args)
+    if args.command == "merge-points":
+        return _merge_points(args)
     mixture = (args.r_fine, args.r_coarse, args.density, args.chi_f, args.orifice_radius)
     try:
         if args.paper:

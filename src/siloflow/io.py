@@ -30,6 +30,18 @@ def read_netcdf(path):
         return ds.load()
 
 
+def provenance_lines(path) -> dict:
+    """The '# key: value' provenance lines on top of a CSV table written by write_csv_atomic."""
+    head = {}
+    with open(path) as f:
+        for line in f:
+            if not line.startswith("# "):
+                break
+            key, _, value = line[2:].partition(": ")
+            head[key] = value.strip()
+    return head
+
+
 def read_table(path) -> pd.DataFrame:
     """A CSV table written by write_csv_atomic (provenance lines '# ...' skipped)."""
     return pd.read_csv(path, comment="#")

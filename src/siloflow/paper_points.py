@@ -23,7 +23,7 @@ import pandas as pd
 import xarray as xr
 import yaml
 
-from .io import read_table
+from .io import provenance_lines, read_table
 from .models import PUBLISHED
 from .run_quantities import EXTRA, QUANTITIES, run_quantities
 
@@ -246,5 +246,52 @@ def read_reference(folder, groups=("A", "B")) -> PaperPoints:
     return PaperPoints(read_table(folder / "points.csv"), datasets)
 
 
+def merge_reductions(folders, out) -> pd.DataFrame:
+    """One paper-points reduction of several, each of other seeds of the same points (e.g. the
+    shipped seed 1 and a rebuilt seed 2): points.csv concatenated, comparison.csv remade from
+    it, each group's points_<group>.nc joined along seed (a group in one folder only is copied).
+    The merged CSVs carry this call's provenance and each input's as 'input_<i>_<key>' lines.
+    Raises ValueError naming a run present in two folders, or a folder without points.csv.
+    Returns the merged points table."""
+    import json
+
+    from silodem.provenance import machine_and_date, write_csv_atomic, write_netcdf_atomic
+    folders = [pathlib.Path(f) for f in folders]
+    for f in folders:
+        if not (f / "points.csv").is_file():
+            raise ValueError(f"merge: {f} holds no points.csv (a paper-points reduction)")
+    tables = [read_table(f / "points.csv") for f in folders]
+    points = pd.concat(tables, ignore_index=True)
+    twice = sorted(points.name[points.name.duplicated()])
+    if twice:
+        raise ValueError(f"merge: run(s) {', '.join(twice)} in more than one of the reductions")
+    points = points.sort_values(["point", "group", "seed", "chi_f"], kind="stable").reset_index(drop=True)
+    extra = machine_and_date()
+    for i, f in enumerate(folders):
+        for key in ("git_revision", "created", "machine"):
+            extra[f"input_{i}_{key}"] = provenance_lines(f / "points.csv").get(key, "")
+        extra[f"input_{i}_folder"] = str(f)
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    config = {"merged": [str(f) for f in folders]}
+    groups = sorted({p.name[len("points_"):-3] for f in folders for p in f.glob("points_*.nc")})
+    for g in groups:
+        parts = []
+        for f in folders:
+            if (f / f"points_{g}.nc").is_file():
+                with xr.open_dataset(f / f"points_{g}.nc") as ds:
+                    parts.append(ds.load())
+        merged = parts[0] if len(parts) == 1 else xr.concat(parts, dim="seed", combine_attrs="override")
+        if len(parts) > 1:
+            runs = [r for p in parts for r in json.loads(p.attrs["runs"])]
+            merged.attrs["runs"] = json.dumps(runs)
+            for i, p in enumerate(parts):
+                merged.attrs.update({f"input_{i}_{k}": v for k, v in p.attrs.items() if k.startswith("analysis_")})
+        write_netcdf_atomic(merged, out / f"points_{g}.nc")
+    write_csv_atomic(points, out / "points.csv", config, extra)
+    write_csv_atomic(comparison_frame(points), out / "comparison.csv", config, extra)
+    return points
+
+
 __all__ = ["PAPER", "COMPARED", "steady_overlaps", "fill_overlaps", "point_frame", "comparison_frame",
-           "protocol_comparison", "markdown_table", "PaperPoints", "read_reference"]
+           "protocol_comparison", "markdown_table", "PaperPoints", "read_reference", "merge_reductions"]
