@@ -229,7 +229,8 @@ def test_ci_campaign_passes_its_check(ci_campaign):
     text = (ci_campaign / "results/reproduction.md").read_text()
     assert text.split("-->\n")[-1] == markdown_table(frame)
     measured = frame[frame.campaign != "-"]
-    assert len(measured) >= 12 and measured.verdict.str.contains("campaign: (?:agrees|differs)|not compared").all()
+    assert len(measured) >= 12
+    assert measured.verdict.str.contains("campaign: (?:agrees|differs|not resolved)").all()
 
 
 @pytest.mark.slow

@@ -540,7 +540,8 @@ def phi_shape(col: Column):
                        ", ".join(f"{x:g}" for x in per.index) + ")", out)
 
 
-#: the error of phi_c above which its dependence on chi_f is not resolved: 0.01
+#: the error of phi_c above which its dependence on chi_f is not resolved: 0.01 (at phi_c near
+#: 0.5 a change of 0.01 moves W by 2 %)
 PHI_C_RESOLUTION = 0.01
 
 
@@ -560,7 +561,7 @@ def phi_c_depends(col: Column):
 
 # --------------------------------------------------------------------------- Fig. 7
 #: the error of a per-chi_f saturation level above which its independence of chi_f is not
-#: resolved: 0.05
+#: resolved: 0.05 (8 % of phi_inf)
 SATURATION_RESOLUTION = 0.05
 
 
