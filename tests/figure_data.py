@@ -51,6 +51,7 @@ def case_dataset(case: str) -> xr.Dataset:
     counts = np.zeros(pshape, dtype=np.int64)
     r_center = np.full(shape + (n_ann,), np.nan)
     ff, ff_err, r_f_c = (np.full(shape + (n_ann,), np.nan) for _ in range(3))
+    ff_n = np.zeros(shape + (n_ann,), dtype=np.int64)
     for i, chi in enumerate(chis):
         r_e = float(models.effective_radius(chi, p["r_f"], p["r_c"]))
         nf = chi / p["r_f"] ** 3
@@ -96,6 +97,7 @@ def case_dataset(case: str) -> xr.Dataset:
                 frac = np.clip(number_fraction + (wig if 0 < chi < 1 else 0), 0, 1)
                 ff[i, j, k, ok] = frac
                 ff_err[i, j, k, ok] = np.sqrt(np.maximum(frac * (1 - frac), 0.01) / 200)
+                ff_n[i, j, k, ok] = 200
     dims = ("chi_f", "R", "seed")
     data = {name: (dims, v) for name, v in sc.items()}
     for name in prof:
@@ -106,6 +108,7 @@ def case_dataset(case: str) -> xr.Dataset:
     data["fine_fraction"] = (dims + ("annulus_f",), ff)
     data["fine_fraction_err"] = (dims + ("annulus_f",), ff_err)
     data["r_center_f"] = (dims + ("annulus_f",), r_f_c)
+    data["n_crossings_f"] = (dims + ("annulus_f",), ff_n)
     ds = xr.Dataset(data, coords={"chi_f": chis, "R": Rs, "seed": list(SEEDS), "species": list(SPECIES)})
     ds.attrs.update(case=case, annulus_width_over_r_fine=1.0, r_fine_m=p["r_f"], r_coarse_m=p["r_c"],
                     density_kg_m3=p["rho"], runs=json.dumps([{"case": case}]))

@@ -1,6 +1,6 @@
 """siloflow.estimators on synthetic crossing logs with known outlet profiles (tests/synthetic.py):
-selection, annuli, recovery of phi(r), V(r), J(r) within their block errors,
-species filter, fine fraction, bulk probes and input validation."""
+selection, annuli, recovery of phi(r), V(r), J(r) within their block errors, the error of a
+sparse annulus, species filter, fine fraction, bulk probes and input validation."""
 import math
 
 import numpy as np
@@ -116,6 +116,64 @@ def test_block_errors_have_right_size_over_realisations():
         p = np.concatenate(p)
         assert 0.8 < p.std() < 1.35, (key, p.std())
         assert abs(p.mean()) < 0.3, (key, p.mean())
+
+
+def _block_errors(t, m, vz, vol, window, blocks):
+    """The block errors of one annulus's J A, phi A and V (radial_profiles' block rule,
+    computed here from flow_rate), and of the plain mean speed."""
+    _, m_err, mb = flow_rate(t, m, *window, blocks)
+    _, w_err, wb = flow_rate(t, vol / np.abs(vz), *window, blocks)
+    _, _, sb = flow_rate(t, np.abs(vz), *window, blocks)
+    _, _, cb = flow_rate(t, np.ones(t.size), *window, blocks)
+
+    def ratio(num, den, scale=1.0):
+        ok = den > 0
+        return (scale * num[ok] / den[ok]).std(ddof=1) / math.sqrt(ok.sum())
+    return m_err, w_err, ratio(mb, wb, 1.0 / RHO), ratio(sb, cb)
+
+
+def test_sparse_annulus_error_holds_for_its_count():
+    """An annulus of 4 crossings in 2 of 10 blocks, whose two block means of |vz| are equal:
+    its block error of V is 0, its error is V CV(1/|vz|) / sqrt(4) (the crossing error; the
+    plain mean speed's: std(|vz|) / sqrt(4)).  The dense annuli, whose speed changes from
+    block to block (block error 6 times the crossing error), keep their block errors and
+    every value is V = sum(m) / sum(m/|vz|)."""
+    rng = np.random.default_rng(11)
+    r_g, window, blocks = 1.0e-3, (0.0, 10.0), 10
+    vol = 4.0 / 3.0 * math.pi * r_g**3
+    t_sparse = np.array([0.2, 0.7, 5.2, 5.7])                    # blocks 0 and 5, two each
+    v_sparse = np.array([0.50, 0.60, 0.60, 0.50])                # the same pair in each block
+    r_sparse = np.full(4, 0.5e-3)                                # annulus 0 of [0, 1, 2, 3] mm
+    n_dense = 400
+    t_dense = rng.uniform(*window, 2 * n_dense)
+    r_dense = np.repeat([1.5e-3, 2.5e-3], n_dense)
+    step = np.where(np.floor(t_dense).astype(int) % 2 == 0, 1.05, 0.95)   # +-5 % block to block
+    v_dense = 0.4 * step * (1.0 + 0.01 * rng.standard_normal(t_dense.size))
+    t = np.concatenate([t_sparse, t_dense])
+    r = np.concatenate([r_sparse, r_dense])
+    vz = -np.concatenate([v_sparse, v_dense])
+    mass = np.full(t.size, RHO * vol)
+    prof = radial_profiles(r, np.zeros(t.size), vz, mass, np.full(t.size, r_g), RHO, 3.0e-3, window, 1.0e-3,
+                           t=t, blocks=blocks)
+    assert prof["n"].tolist() == [4, n_dense, n_dense]
+    k = np.searchsorted([0.0, 1e-3, 2e-3, 3e-3], r, side="right") - 1
+    for i in range(3):
+        ti, vi = t[k == i], np.abs(vz[k == i])
+        assert prof["V"][i] == pytest.approx(vi.size / np.sum(1.0 / vi), rel=1e-12)
+        m_err, w_err, v_err, s_err = _block_errors(ti, mass[k == i], vz[k == i], vol, window, blocks)
+        assert prof["J_err"][i] == pytest.approx(m_err / prof["area"][i], rel=1e-12)
+        assert prof["phi_err"][i] == pytest.approx(w_err / prof["area"][i], rel=1e-12)
+        u = 1.0 / vi
+        crossing = prof["V"][i] * u.std(ddof=1) / u.mean() / math.sqrt(u.size)
+        if i == 0:
+            assert v_err < 1e-12 * prof["V"][0] and s_err < 1e-12     # the collapsed block errors
+            assert prof["V_err"][0] == pytest.approx(crossing, rel=1e-12)
+            assert prof["V_err"][0] > 0.04 * prof["V"][0]
+            assert prof["v_mean_arithmetic_err"][0] == pytest.approx(vi.std(ddof=1) / 2.0, rel=1e-12)
+        else:
+            assert v_err > 5 * crossing
+            assert prof["V_err"][i] == pytest.approx(v_err, rel=1e-12)
+            assert prof["v_mean_arithmetic_err"][i] == pytest.approx(s_err, rel=1e-12)
 
 
 def test_species_filter_partial_profiles_add_up():

@@ -279,3 +279,49 @@ def test_fig8_points_are_the_scaled_flow_rates(data, drawn):
                                     ("Eq. 8, paper", (models.PUBLISHED["phi_inf"], models.PUBLISHED["alpha"]))):
         x, y = lines[label].get_data()
         np.testing.assert_allclose(y, math.pi * models.collapse_eq7(x, phi_inf, alpha) * x**2.5, rtol=1e-12)
+
+
+def _lost_points(before, after):
+    """The points of ``before`` ((n, 2), plotted_points) that ``after`` does not hold."""
+    return [p for p in before if not np.any(np.all(np.isclose(after, p, rtol=1e-12, atol=0), axis=1))]
+
+
+def test_sparse_annuli_are_not_drawn(data, drawn, tmp_path):
+    """Fig. 5(a)'s coarse panel and Fig. 6(a) leave out an annulus with fewer crossings than
+    estimators.MIN_ANNULUS_CROSSINGS in every seed (the dataset's n_crossings and
+    n_crossings_f; chi_f = 0.5, the largest R) and draw every other point as before."""
+    from siloflow.estimators import MIN_ANNULUS_CROSSINGS
+    ds = data["datasets"]["A"].copy(deep=True)
+    ds["n_crossings"].loc[dict(chi_f=0.5, R=6.5e-3, species="coarse", annulus=1)] = MIN_ANNULUS_CROSSINGS - 1
+    ds["n_crossings_f"].loc[dict(chi_f=0.5, R=6.5e-3, annulus_f=2)] = MIN_ANNULUS_CROSSINGS - 1
+    datasets = {**data["datasets"], "A": ds}
+    fig5 = figures.fig5(tmp_path / "f5.pdf", datasets, data["constants"])
+    fig6 = figures.fig6(tmp_path / "f6.pdf", datasets, data["constants"])
+    for fig, name, title, r_mm in ((fig5, "fig5", "(a) coarse", 1.5), (fig6, "fig6", "(a) case A", 2.5)):
+        before, after = plotted_points(panel(drawn(name)[0], title)), plotted_points(panel(fig, title))
+        lost = _lost_points(before, after)
+        assert len(after) == len(before) - 1 and len(lost) == 1, (name, len(before), len(after))
+        assert lost[0][0] == pytest.approx(r_mm)
+
+
+def test_fig6a_labels_clear_of_the_points(tmp_path):
+    """Fig. 6(a) names the dashed bulk fractions in a legend entry, and neither it nor any
+    text of the panel covers a point (within a marker's size), on the shipped case-A profiles
+    of the ten points (reference/paper_points/points_A.nc), whose mixtures fill the panel's
+    middle."""
+    import xarray as xr
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    with xr.open_dataset(Path(__file__).resolve().parents[1] / "reference/paper_points/points_A.nc") as pa:
+        ds = pa.load()
+    fig = figures.fig6(tmp_path / "f6.pdf", {"A": ds}, {})
+    FigureCanvasAgg(fig).draw()
+    ax = panel(fig, "(a) case A")
+    legend = ax.get_legend()
+    assert legend is not None and [t.get_text() for t in legend.get_texts()][0].startswith("bulk fine number fraction")
+    assert legend.get_lines()[0].get_linestyle() == "--"
+    points = ax.transData.transform(plotted_points(ax))
+    assert len(points) > 30
+    for artist in [legend, *ax.texts]:
+        box = artist.get_window_extent().padded(6.0 * fig.dpi / 72)
+        covered = [p for p in points if box.contains(*p)]
+        assert not covered, (artist, len(covered))

@@ -309,3 +309,45 @@ def test_one_seed_averaging_rule():
     assert m[0] == pytest.approx(8 / 3) and err[0] == pytest.approx(np.std([1, 2, 5], ddof=1) / math.sqrt(3))
     assert weighted_mean(v[0], e[0]) == (pytest.approx((100 + 50) / 125), pytest.approx(seed_mean(v, e)[1][0]), 2)
     assert math.isnan(weighted_mean([np.nan], [1.0])[0]) and weighted_mean([np.nan], [1.0])[2] == 0
+
+
+def test_sparse_annulus_is_neither_fitted_nor_averaged():
+    """An annulus of the coarse grains with fewer crossings than
+    estimators.MIN_ANNULUS_CROSSINGS, its V 10 % high with a 0.1 % error (a sparse annulus's
+    collapsed block error): by the dataset's n_crossings alone, each run's velocity fit is the
+    one without that annulus, and the seed-mean profile (the figures' points, Fig. 6b's fits)
+    leaves it out and keeps the other annuli as they were; with the minimum count itself it
+    is fitted, and pulls gamma by more than 3 errors."""
+    import figure_data
+    from siloflow.constants import profile_fit, seed_mean_profile
+    from siloflow.datasets import inside_coarse_free_edge
+    from siloflow.estimators import MIN_ANNULUS_CROSSINGS
+    ds = figure_data.case_dataset("A")
+    chi, R, at = 0.5, 6.5e-3, dict(chi_f=0.5, R=6.5e-3, species="coarse", annulus=1)
+
+    def changed(count, v_factor=1.1):
+        d = ds.copy(deep=True)
+        d["V"].loc[at] = v_factor * d["V"].loc[at]
+        d["V_err"].loc[at] = 1e-3 * d["V"].loc[at]
+        d["n_crossings"].loc[at] = count
+        return d
+
+    def gamma(d, seed):
+        run = d.sel(chi_f=chi, R=R, seed=seed)
+        vfit, _ = profile_fit(run, inside_coarse_free_edge(d, run.r_center.values, chi, R), "coarse")
+        return vfit.value("gamma"), vfit.error("gamma")
+
+    sparse, counted, without = changed(MIN_ANNULUS_CROSSINGS - 1), changed(MIN_ANNULUS_CROSSINGS), changed(0, 1.0)
+    for seed in (1, 2):
+        assert gamma(sparse, seed) == gamma(without, seed)
+        g, e = gamma(counted, seed)
+        assert abs(g - gamma(without, seed)[0]) > 3 * e
+    r_all, v_all, e_all = seed_mean_profile(ds, "V", chi, R, "coarse")
+    r, v, e = seed_mean_profile(sparse, "V", chi, R, "coarse")
+    keep = ~np.isclose(r_all, 1.5e-3)
+    assert keep.sum() == r_all.size - 1
+    np.testing.assert_array_equal(r, r_all[keep])
+    np.testing.assert_array_equal(v, v_all[keep])
+    np.testing.assert_array_equal(e, e_all[keep])
+    r, v, _ = seed_mean_profile(counted, "V", chi, R, "coarse")
+    assert r.size == r_all.size and v[~keep][0] > 1.09 * v_all[~keep][0]

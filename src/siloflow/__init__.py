@@ -38,6 +38,6 @@ from .fits import FitResult
 
 #: Bumped by every change that alters analysis products (datasets, constants, figures); the
 #: workflow passes it to those rules, so they rerun (Snakemake does not track imported code).
-ANALYSIS_VERSION = 5   # 5: the reproduction table; the fill overlap in the sensitivity tables
+ANALYSIS_VERSION = 6   # 6: V(r)'s error holds for its count; annuli under 20 crossings not drawn or fitted
 
 __all__ = ["estimators", "models", "fits", "FitResult", "ANALYSIS_VERSION"]

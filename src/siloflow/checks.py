@@ -9,7 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .datasets import inside_coarse_free_edge
+from .datasets import counted_annuli, inside_coarse_free_edge
+from .estimators import MIN_ANNULUS_CROSSINGS
 
 
 #: Separates a band check's line from its last column, the paper's value ('-' where the paper
@@ -128,16 +129,17 @@ def velocity_profiles_collapse(constants: dict, max_spread) -> Check:
 
 def fine_fraction_pulls(datasets: dict) -> dict:
     """{(case, 'inside' or 'rim'): largest |f - n_f| / sigma} of the fine fraction f of any
-    annulus with >= 20 crossings against the bulk number fraction n_f, inside r = R - r_c and
-    in the rim band beyond it.  A coarse grain's centre cannot cross within r_c of the rim (it
-    would overlap it), so that band holds fines only by geometry, not by segregation, and the
-    interior is depleted in turn where the band is a large part of the orifice (case B)."""
+    annulus with enough crossings (datasets.counted_annuli) against the bulk number fraction
+    n_f, inside r = R - r_c and in the rim band beyond it.  A coarse grain's centre cannot
+    cross within r_c of the rim (it would overlap it), so that band holds fines only by
+    geometry, not by segregation, and the interior is depleted in turn where the band is a
+    large part of the orifice (case B)."""
     worst = {}
     for case, ds in sorted(datasets.items()):
         nf, f, n = ds.fine_number_fraction, ds.fine_fraction, ds.n_crossings_f
         with np.errstate(invalid="ignore", divide="ignore"):
             pull = np.abs(f - nf) / np.sqrt(nf * (1 - nf) / n)
-        pull = pull.where((nf > 0) & (nf < 1) & (n >= 20))
+        pull = pull.where((nf > 0) & (nf < 1) & counted_annuli(ds, "fine_fraction"))
         inside = inside_coarse_free_edge(ds, ds.r_center_f, ds.chi_f, ds.R)
         for where_name, where in (("inside", inside), ("rim", ~inside)):
             if np.isfinite(pull.where(where)).any():
@@ -153,8 +155,8 @@ def fine_fraction_uniform(datasets: dict, max_pull: float, cases: list) -> Check
     shown = [f"{case} {where} {p:.2f}" for (case, where), p in worst.items()]
     inner = [worst[c, "inside"] for c in cases if (c, "inside") in worst]
     unchecked = [c for c in cases if (c, "inside") not in worst]
-    missing = (f"; no annulus with >= 20 crossings inside r = R - r_c in case(s) {', '.join(unchecked)}"
-               if unchecked else "")
+    missing = (f"; no annulus with >= {MIN_ANNULUS_CROSSINGS} crossings inside r = R - r_c in case(s) "
+               f"{', '.join(unchecked)}" if unchecked else "")
     return Check(bool(inner) and not unchecked and max(inner) <= max_pull, "fine fraction uniform across the orifice",
                  f": largest pull {max(inner) if inner else math.nan:.2f} sigma inside r = R - r_c of case(s) "
                  f"{', '.join(cases)}, must be <= {max_pull} (all: {'; '.join(shown) or '-'}){missing}")

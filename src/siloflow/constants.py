@@ -27,22 +27,20 @@ import pandas as pd
 import xarray as xr
 
 from . import fits, models
-from .datasets import inside_coarse_free_edge
+from .datasets import counted_annuli, inside_coarse_free_edge
 from .estimators import seed_mean, weighted_mean
-
-MIN_ANNULUS_CROSSINGS = 20
 
 
 def profile_fit(ds_run, inside_edge, species="all"):
     """(velocity fit, volume-fraction fit) of one run's profiles, or (None, None).
 
-    phi(r) is fitted over the annuli where ``inside_edge`` (datasets.inside_coarse_free_edge):
-    beyond, the centre-based volume fraction counts the smaller grains only and falls by
-    geometry.
+    Both are fitted over the annuli with enough crossings (datasets.counted_annuli); phi(r)
+    only where ``inside_edge`` too (datasets.inside_coarse_free_edge): beyond, the
+    centre-based volume fraction counts the smaller grains only and falls by geometry.
     """
     p = ds_run.sel(species=species)
     r, R = p.r_center.values, float(ds_run.R)
-    ok = (p.n_crossings.values >= MIN_ANNULUS_CROSSINGS) & np.isfinite(p.V.values) & (p.V_err.values > 0) \
+    ok = counted_annuli(p, "V").values & np.isfinite(p.V.values) & (p.V_err.values > 0) \
         & (p.phi_err.values > 0) & (p.phi_err.values < 0.5 * p.phi.values) & (r < R)
     inside = ok & inside_edge
     if ok.sum() < 3 or inside.sum() < 3:
@@ -218,11 +216,13 @@ def largest_R(ds, chi):
 
 def seed_mean_profile(ds, name, chi, R, species="all"):
     """(r_center [m], seed mean, error) of an outlet profile at (chi, R, species) by the rule
-    of estimators.seed_mean; only annuli with a mean and r < R."""
-    da = ds[name].sel(chi_f=chi, R=R)
+    of estimators.seed_mean over the seeds whose annulus has enough crossings
+    (datasets.counted_annuli); only annuli with a mean and r < R."""
+    counted = counted_annuli(ds, name)
+    da = ds[name].where(counted).sel(chi_f=chi, R=R)
+    err = ds[name + "_err"].where(counted).sel(chi_f=chi, R=R)
     if "species" in da.dims:
         da = da.sel(species=species)
-    err = ds[name + "_err"].sel(chi_f=chi, R=R)
     if "species" in err.dims:
         err = err.sel(species=species)
     rname = "r_center_f" if "annulus_f" in da.dims else "r_center"

@@ -15,7 +15,8 @@ import xarray as xr
 from silodem.output import DERIVED_ATTRS, RUN_ATTRS
 from silodem.summary import flow_rate
 
-from .estimators import bulk_probe, fine_fraction_profile, radial_profiles, steady_selection
+from .estimators import (MIN_ANNULUS_CROSSINGS, bulk_probe, fine_fraction_profile, radial_profiles,
+                         steady_selection)
 
 SPECIES = ("all", "fine", "coarse")
 PROFILE_VARS = {
@@ -63,6 +64,19 @@ def inside_coarse_free_edge(ds: xr.Dataset, r_center, chi_f, R):
     half_width = 0.5 * ds.attrs["annulus_width_over_r_fine"] * r_f
     largest = r_c + (r_f - r_c) * (chi_f >= 1.0)
     return r_center + half_width <= R - largest + 1e-12
+
+
+def counted_annuli(ds: xr.Dataset, name: str) -> xr.DataArray:
+    """True for the annuli whose profile point ``name`` rests on at least
+    estimators.MIN_ANNULUS_CROSSINGS steady crossings (``n_crossings`` of its species, or
+    ``n_crossings_f`` for a variable on ``annulus_f``, the fine fraction): the annuli that are
+    drawn and fitted.  A DataArray on the count's dims, from any dataset of this module's
+    schema (a case dataset or one run of it); NaN counts (padding) are False."""
+    count = "n_crossings_f" if "annulus_f" in ds[name].dims else "n_crossings"
+    if count not in ds:
+        raise ValueError(f"the dataset has no {count}: the annuli of {name} cannot be held to "
+                         f"the minimum count of {MIN_ANNULUS_CROSSINGS} crossings")
+    return ds[count] >= MIN_ANNULUS_CROSSINGS
 
 
 def _attrs(units, long_name):

@@ -13,6 +13,22 @@ window of length T [s], in an annulus of area A [m^2]:
 Standard errors come from block averages: the window is split into ``blocks`` (>= 5) equal
 sub-windows, each estimator is computed per block, error = std(ddof=1) / sqrt(blocks).  The
 block rates are computed with :func:`silodem.summary.flow_rate` (the same code that gives W).
+They measure the flow's fluctuations in time, the count's included, which independent
+crossings would overstate (dense outflow arrives more regularly than at random).
+
+* J and phi are sums over all blocks, the empty ones included: their block error holds at
+  any count (n crossings in n < blocks blocks give at least sqrt((blocks - n) / (blocks - 1))
+  of the independent-crossing error sqrt(sum f_i^2) / (T A), 0.82 of it at n = 4 of 10).
+* V and ``v_mean_arithmetic`` are ratios of sums; their block error rests on the blocks holding
+  crossings, and collapses where those are few (4 crossings in 2 blocks: 1 degree of
+  freedom).  Their error is the larger of the block error and the crossing error, the
+  delta-method error of the ratio from the scatter of its n crossings, in which the count
+  cancels: V sqrt(sum d_i^2 / (n (n - 1))), d_i = m_i/mean(m) - w_i/mean(w) with
+  w_i = V_i/|vz_i|, i.e. V CV(d) / sqrt(n), for one grain size V CV(1/|vz|) / sqrt(n)
+  (NaN for n < 2); the arithmetic mean's is std(|vz|, ddof=1) / sqrt(n).
+
+An annulus with fewer than :data:`MIN_ANNULUS_CROSSINGS` crossings is reported with its
+count, and neither drawn nor fitted (siloflow.datasets.counted_annuli).
 
 Profile results are dicts whose values are 1-D numpy arrays of one length (one entry per
 annulus), so ``pandas.DataFrame(result)`` or ``xarray.Dataset({k: ("r", v) ...})`` work as is.
@@ -26,6 +42,13 @@ import numpy as np
 from silodem.summary import flow_rate
 
 MIN_BLOCKS = 5
+
+#: fewest steady crossings an annulus needs for its profile point to be drawn or fitted.  The
+#: fits weight the points by 1/error^2 taken as exact, and an error estimated from n crossings
+#: is itself uncertain by about 1/sqrt(2 (n - 1)): 16 % at n = 20 (32 % in the weight), 41 %
+#: at n = 4.  With the datasets' 10 blocks, 20 crossings are 2 per block on average, so the
+#: block error is estimated over most blocks (1 - e^-2 = 86 % of them hold a crossing).
+MIN_ANNULUS_CROSSINGS = 20
 
 
 # ------------------------------------------------------------------------------- helpers
@@ -132,12 +155,14 @@ def radial_profiles(x, y, vz, mass, radius, density, orifice_radius, window, dr,
     t : crossing times [s] (keyword, required: the window and the blocks need it).
     only_species : keep only crossings of this species (0 or 1) when given.
     direction : optional per-crossing direction; only -1 (downward) crossings are kept.
-    blocks : number of equal sub-windows for the standard errors (>= 5).
+    blocks : number of equal sub-windows for the block errors (>= 5).
 
     Returns a dict of arrays, one entry per annulus: r_inner, r_outer, r_center, area [m^2],
     partial (bool), n (crossings), J and J_err [kg m^-2 s^-1], phi and phi_err [1], V and V_err
     [m/s] (NaN where phi = 0), v_mean_arithmetic and v_mean_arithmetic_err [m/s]
-    (flux-weighted plain mean of |vz|, for comparison only), mass_rate = J A [kg/s].
+    (flux-weighted plain mean of |vz|, for comparison only), mass_rate = J A [kg/s].  The
+    errors are the module doc's; every annulus is returned, whatever its count n (the
+    readers hold it to :data:`MIN_ANNULUS_CROSSINGS`, siloflow.datasets.counted_annuli).
     """
     x, y, vz = _as_1d("x", x), _as_1d("y", y), _as_1d("vz", vz)
     mass, radius, t = _as_1d("mass", mass), _as_1d("radius", radius), _as_1d("t", t)
@@ -187,9 +212,20 @@ def _profile_selection(r, t, window, orifice_radius, species, only_species, dire
     return sel
 
 
+def _ratio_error(num, den):
+    """Delta-method crossing error of sum(num) / sum(den) relative to it:
+    sqrt(sum d^2 / (n (n - 1))), d = num/mean(num) - den/mean(den) (NaN for n < 2)."""
+    n = num.size
+    if n < 2:
+        return math.nan
+    d = num / num.mean() - den / den.mean()
+    return float(math.sqrt(np.sum(d**2) / (n * (n - 1))))
+
+
 def _annulus_rates(idx, n_ann, area, t, mass, radius, speed, density, window, blocks) -> dict:
     """Per annulus (``idx``: each selected crossing's annulus; ``area`` [m^2]): n, J, phi, V,
-    the arithmetic mean speed and the mass rate, with block errors (radial_profiles)."""
+    the arithmetic mean speed and the mass rate, with their errors (module doc;
+    radial_profiles)."""
     volume_per_speed = 4.0 / 3.0 * math.pi * radius**3 / speed
     keys = ("n", "J", "J_err", "phi", "phi_err", "V", "V_err",
             "v_mean_arithmetic", "v_mean_arithmetic_err", "mass_rate")
@@ -206,11 +242,15 @@ def _annulus_rates(idx, n_ann, area, t, mass, radius, speed, density, window, bl
         res["J"][k], res["J_err"][k] = m_rate / area[k], m_err / area[k]
         res["phi"][k], res["phi_err"][k] = v_rate / area[k], v_err / area[k]
         if v_rate > 0:
-            res["V"][k] = m_rate / (density * v_rate)
-            res["V_err"][k] = _block_ratio_error(m_blocks, v_blocks, 1.0 / density)
+            V = m_rate / (density * v_rate)
+            res["V"][k] = V
+            res["V_err"][k] = np.fmax(_block_ratio_error(m_blocks, v_blocks, 1.0 / density),
+                                      V * _ratio_error(mass[inside], volume_per_speed[inside]))
         if c_rate > 0:
-            res["v_mean_arithmetic"][k] = s_rate / c_rate
-            res["v_mean_arithmetic_err"][k] = _block_ratio_error(s_blocks, c_blocks)
+            v_mean = s_rate / c_rate
+            res["v_mean_arithmetic"][k] = v_mean
+            res["v_mean_arithmetic_err"][k] = np.fmax(_block_ratio_error(s_blocks, c_blocks),
+                                                      v_mean * _ratio_error(speed[inside], np.ones(tk.size)))
     return res
 
 

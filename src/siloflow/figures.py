@@ -547,9 +547,10 @@ def _fig6_fine_fraction_panel(ax, ds, paper_points, chis: set) -> bool:
     if drawn:
         ax.set_ylim(-0.05, 1.05)
         ax.set_xlim(left=0)
-        ax.text(0.99, 0.5, "dashed: bulk fine number fraction", transform=ax.transAxes, ha="right",
-                va="center", fontsize=11, color="0.3",
-                bbox=dict(facecolor="white", edgecolor="none", alpha=0.8))
+        # the dashed lines named in a legend entry, placed where it covers the fewest points
+        ax.legend(handles=[Line2D([], [], color="0.3", ls="--", lw=1.3,
+                                  label=r"bulk fine number fraction (each $\chi_f$'s colour)")],
+                  loc="best")
     else:
         no_data(ax)
     rtxt = ", ".join(f"{R * MM:.3g}" for R in sorted(Rs))

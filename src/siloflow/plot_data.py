@@ -53,8 +53,9 @@ def largest_radius(ds, chi):
 
 
 def profile(ds, name, chi, R, species="all"):
-    """(r_center [m], seed-mean, error) of an outlet profile at (chi, R, species); finite, r < R
-    (siloflow.constants.seed_mean_profile, the profiles the constants are fitted to)."""
+    """(r_center [m], seed-mean, error) of an outlet profile at (chi, R, species); finite, r < R,
+    over the annuli with enough crossings (siloflow.constants.seed_mean_profile, the profiles
+    the constants are fitted to)."""
     if name not in ds:
         return np.zeros(0), np.zeros(0), np.zeros(0)
     return seed_mean_profile(ds, name, chi, R, species)
