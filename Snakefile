@@ -10,7 +10,13 @@ configfile: "config/config.yaml"
 
 # Snakemake merges a --configfile into config/config.yaml key by key, so a campaign given there
 # would keep the default's other cases; here each top-level block a --configfile names
-# replaces the default's whole (siloflow.configs).
+# replaces the default's whole (siloflow.configs).  Snakemake offers no public API for the
+# --configfile list: it is read from workflow.config_settings.configfiles (the command line's
+# files, in order, without the configfile: above), which tests/test_workflow.py checks on the
+# pinned Snakemake (environment-pip.txt).
+if not hasattr(getattr(workflow, "config_settings", None), "configfiles"):
+    raise WorkflowError("this Snakemake has no workflow.config_settings.configfiles, where the config layering reads "
+                        "the --configfile list: install the pinned version (environment-pip.txt)")
 if workflow.config_settings.configfiles:
     import yaml as _yaml
     from siloflow.configs import layered_config

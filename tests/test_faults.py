@@ -109,6 +109,20 @@ def test_too_many_grains_are_refused_naming_the_estimate(silodem_main, no_work, 
 
 
 # ---------------------------------------------------------------- bad files and YAML
+def test_spec_values_of_the_wrong_type_end_in_one_line(silodem_main, no_work, tmp_path):
+    """A list or mapping where the spec wants a name (the case preset, a choice), in a spec
+    file or a --set: one line naming the key and the value, exit code 2, before any work."""
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("case: [A]\nn_particles: 600\n")
+    for args, text in ((("run", spec), "'case' = ['A'] is not a preset"),
+                       (("fill", spec), "'case' = ['A'] is not a preset"),
+                       (("run", spec, "--set", "case={A: 1}"), "'case' = {'A': 1} is not a preset"),
+                       (("run", spec, "--set", "case=A", "--set", "fill.protocol=[dense]"),
+                        "'fill.protocol' = ['dense'] is not allowed")):
+        line = one_line_error(*silodem_main(*args, "--out", tmp_path / "x")[::2])
+        assert text in line, (args, line)
+
+
 def test_bad_yaml_and_files_end_in_one_line(silodem_main, tiny_spec_file, tiny_fill_file, tiny_run_file, tmp_path):
     """YAML syntax errors (file: named with its line; --set), Python tags, duplicate keys, a
     truncated or foreign checkpoint, 'info' on a fill, a text file or a truncated run file,

@@ -129,6 +129,22 @@ def discharge():
     return Discharge(spec, loose_fill(spec))
 
 
+def test_a_run_measures_its_fills_bulk_volume_fraction_in_its_own_slab():
+    """A fill records its bulk volume fraction in its spec's probe slab; a run from it measures
+    it again in the run's slab (probes are not part of the fill's digest), and in the same slab
+    gets the fill's number exactly."""
+    base = {"case": "A", "chi_f": 0.5, "n_particles": 600, "orifice_radius": 5e-3, "silo_radius": 12e-3, "seed": 5}
+    spec, other = load_spec(base), load_spec({**base, "probes": {"slab": [0.1, 0.3]}})
+    fill = loose_fill(spec)
+    assert Discharge(spec, fill).fill_bulk_volume_fraction == fill.bulk_volume_fraction
+    fill = loose_fill(spec)
+    a = fill.system.internal_arrays()
+    lower = slab_probe(a["position"], a["velocity"], a["radius"], 0.1 * fill.height, 0.3 * fill.height,
+                       base["silo_radius"])[0]
+    measured = Discharge(other, fill).fill_bulk_volume_fraction
+    assert measured == pytest.approx(lower, rel=1e-12) and abs(measured - fill.bulk_volume_fraction) > 1e-3
+
+
 def test_fill_equivalent_surface_follows_the_volume_above_the_plate(discharge):
     """At the opening the fill-equivalent surface V(z > 0) / (phi_fill pi R_S^2) is the fill
     height; grains moved below the plate lower it by their volume / (phi_fill pi R_S^2)."""

@@ -48,6 +48,11 @@ def test_fill_height_sizes_the_particle_count():
     ({"probes": {"slab": [0.7, 0.3]}}, r"'probes.slab'"),
     ({"n_particles": 10, "fill_height": None}, r"fill of 10 grains is only"),
     ({"seed": 1.5}, r"'seed' = 1.5 must be an integer"),
+    ({"case": ["A"]}, r"'case' = \['A'\] is not a preset; allowed: \['A', 'B'\]"),
+    ({"case": {"A": 1}}, r"'case' = \{'A': 1\} is not a preset"),
+    ({"fill": {"protocol": ["loose"]}}, r"'fill.protocol' = \['loose'\] is not allowed; allowed: \['loose', 'dense'\]"),
+    ({"tangential_cap": {"total": 1}}, r"'tangential_cap' = \{'total': 1\} is not allowed"),
+    ({"contact_reading": ["contact"]}, r"'contact_reading' = \['contact'\] is not allowed"),
 ])
 def test_bad_specs_fail_with_the_key_and_value(spec, pattern):
     """Each invalid value fails before any work, naming the key, the value and what is allowed."""

@@ -56,6 +56,26 @@ def test_a_configfile_replaces_the_blocks_it_names(tmp_path):
     assert jobs["simulate"] == n_a and jobs["aggregate"] == 1, jobs
 
 
+def test_the_configfile_list_is_where_the_layering_reads_it(tmp_path):
+    """The Snakefile layers configs on the --configfile list it reads at
+    workflow.config_settings.configfiles, which Snakemake offers as no public API: on the
+    pinned Snakemake (environment-pip.txt) it holds the command line's files, absolute and in
+    their order, and not the workflow's own configfile:.  Fails if it goes or means otherwise."""
+    pins = [ln for ln in (ROOT / "environment-pip.txt").read_text().splitlines() if ln.startswith("snakemake==")]
+    assert len(pins) == 1, "environment-pip.txt must pin snakemake: the config layering reads a private attribute"
+    for name in ("default", "one", "two"):
+        (tmp_path / f"{name}.yaml").write_text(f"{name}: 1\n")
+    (tmp_path / "Snakefile").write_text(
+        'configfile: "default.yaml"\n'
+        'print("configfiles:", [str(p) for p in workflow.config_settings.configfiles])\n'
+        'rule all:\n    input: []\n')
+    res = snakemake("-n", "--cores", "1", "--configfile", "two.yaml", "one.yaml", cwd=tmp_path, timeout=300)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, "workflow.config_settings.configfiles, read by the Snakefile, failed:\n" + out[-3000:]
+    seen = [ln for ln in res.stdout.splitlines() if ln.startswith("configfiles:")]
+    assert seen == [f"configfiles: {[str(tmp_path / 'two.yaml'), str(tmp_path / 'one.yaml')]}"], out[-3000:]
+
+
 def test_broken_study_configs_fail_their_own_targets_only(tmp_path):
     """With both study configs unusable (an unknown key), the default target is planned as
     before; each study's own target fails with the file and the offending key named."""

@@ -33,7 +33,7 @@ import time
 
 import numpy as np
 
-from .filling import Fill
+from .filling import Fill, bulk_volume_fraction
 from .insertion import first_free_candidate
 from .silo import check_state, slab_bounds, slab_probe
 from .spec import RunSpec, contact_laws
@@ -79,7 +79,7 @@ class Discharge:
         self.species = fill.species
         self.fill_height = fill.height
         self.fill_settle_time = fill.settle_time
-        self.fill_bulk_volume_fraction = fill.bulk_volume_fraction
+        self.fill_bulk_volume_fraction = bulk_volume_fraction(fill.system, fill.height, spec)
         self.fill_insert_packing_fraction = (fill.insert_packing_fraction if fill.insert_packing_fraction is not None
                                              else v["fill"]["insert_packing_fraction"])
         self.radii = self.sim.radii

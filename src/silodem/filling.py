@@ -29,7 +29,9 @@ Protocol (stated rules, all in the spec):
   with friction switched off (mu = 0 for grains and walls: frictionless spheres slide into a
   dense random packing), then restores the friction and settles again (at least the time to
   fall one coarse diameter, sqrt(4 r_c / g)) before the orifice opens.  The settled packing's
-  volume fraction in the probe slab is recorded with the fill (``Fill.bulk_volume_fraction``).
+  volume fraction in the probe slab is recorded with the fill (``Fill.bulk_volume_fraction``,
+  ``bulk_volume_fraction``); a discharge measures it again in its own spec's slab, so that a
+  fill serves runs of any ``probes`` block.
 * Polydispersity (``polydispersity`` p > 0): each grain's radius is drawn uniformly in
   r_species x [1 - p, 1 + p] (its own random stream, so p = 0 leaves every other draw as it
   was); the crossing log records each grain's own radius and mass.
@@ -63,15 +65,20 @@ class Fill:
         self.settle_time = settle_time
         self.wall_s = wall_s
         self.height = surface_height(system.positions[:, 2])
-        a = system.internal_arrays()
-        self.bulk_volume_fraction = slab_probe(a["position"], a["velocity"], a["radius"],
-                                               *slab_bounds(self.height, spec["probes"]["slab"]),
-                                               spec["silo_radius"])[0]
+        self.bulk_volume_fraction = bulk_volume_fraction(system, self.height, spec)
 
     def _upgrade(self, version: int) -> None:
         """Called by silodem.state after loading a file of an older format ``version``: a
         version 1 fill may lack the insertion packing fraction (None: the spec's was used)."""
         vars(self).setdefault("insert_packing_fraction", None)
+
+
+def bulk_volume_fraction(system: System, height: float, spec: RunSpec) -> float:
+    """Volume fraction [-] of the settled grains of ``system`` in the probe slab of ``spec``
+    (``probes.slab``, fractions of the fill height ``height`` [m])."""
+    a = system.internal_arrays()
+    return slab_probe(a["position"], a["velocity"], a["radius"], *slab_bounds(height, spec["probes"]["slab"]),
+                      spec["silo_radius"])[0]
 
 
 def fill_dt_fraction(values: dict) -> float:

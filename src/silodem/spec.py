@@ -24,6 +24,7 @@ import json
 import math
 import pathlib
 import re
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 
 import yaml
@@ -100,6 +101,14 @@ DEFAULTS = {
 #: files still match their spec
 ADDED_KEYS = {"fill.dt_fraction": None, "discharge.skin_fraction": None}
 
+#: sections that move no result: how often a job saves its state (a run stopped and resumed
+#: from its checkpoint ends as the uninterrupted run does)
+NON_RESULT_SECTIONS = ("checkpoint",)
+#: keys the settled fill does not depend on: the orifice, the discharge's rules, its probes and
+#: output, the blow-up guard (it stops a fill, never changes one that ends) and the sections of
+#: NON_RESULT_SECTIONS
+NOT_OF_FILL = ("orifice_radius", "discharge", "probes", "checks", "output", *NON_RESULT_SECTIONS)
+
 SPECIES = ("fine", "coarse")
 CONTACT_KEYS = ("kn", "kt", "gamma_n", "gamma_t", "mu")
 CONTACT_READINGS = ("contact", "yade_series")
@@ -141,11 +150,18 @@ class RunSpec:
         """Stable text of the values, used to match checkpoints and fills to their spec."""
         return json.dumps(self._digest_values(), sort_keys=True)
 
+    def result_values(self) -> dict:
+        """The values a run's results depend on: those of ``digest`` without the sections of
+        NON_RESULT_SECTIONS."""
+        return {k: v for k, v in self._digest_values().items() if k not in NON_RESULT_SECTIONS}
+
+    def fill_values(self) -> dict:
+        """The values the settled fill depends on: those of ``digest`` without NOT_OF_FILL."""
+        return {k: v for k, v in self._digest_values().items() if k not in NOT_OF_FILL}
+
     def fill_digest(self) -> str:
-        """The part of the spec the settled fill depends on (not R or the discharge rules)."""
-        keep = {k: v for k, v in self._digest_values().items()
-                if k not in ("orifice_radius", "discharge", "probes", "checkpoint", "output", "checks")}
-        return json.dumps(keep, sort_keys=True)
+        """Stable text of ``fill_values``, used to match a fill to the runs that start from it."""
+        return json.dumps(self.fill_values(), sort_keys=True)
 
 
 class SpecLoader(yaml.SafeLoader):
@@ -214,8 +230,8 @@ def load_spec(source=None, overrides=()) -> RunSpec:
     """Validated RunSpec from a YAML file path, a mapping or None, plus override strings."""
     if source is None:
         data = {}
-    elif isinstance(source, dict):
-        data = copy.deepcopy(source)
+    elif isinstance(source, Mapping):
+        data = copy.deepcopy(dict(source))
     else:
         path = pathlib.Path(source)
         if not path.is_file():
@@ -258,7 +274,7 @@ def _number(values, key, low=None, high=None, low_open=True, integer=False):
 
 
 def _choice(node, key, allowed, where=""):
-    if node[key] not in allowed:
+    if not isinstance(node[key], str) or node[key] not in allowed:
         raise SpecError(f"'{where}{key}' = {node[key]!r} is not allowed; allowed: {list(allowed)}")
 
 
@@ -341,7 +357,7 @@ def _validate(v: dict) -> RunSpec:
     """Fill the case's presets and the defaults that depend on other keys, check every rule
     (NUMBER_RULES, CHOICE_RULES, BOOLEAN_KEYS, then the relations between keys) and derive
     the grain counts, masses, contact times and time step.  Raises SpecError naming the key."""
-    if v["case"] not in CASES:
+    if not isinstance(v["case"], str) or v["case"] not in CASES:
         raise SpecError(f"'case' = {v['case']!r} is not a preset; allowed: {sorted(CASES)}")
     for key in PRESET_KEYS:
         if v[key] is None:

@@ -8,6 +8,7 @@ import silodem
 import siloflow
 from siloflow.captions import FIGURE_ROWS as CAPTIONED
 from siloflow.campaign import check_specs, fill_spec, path_number, run_spec, run_table
+from siloflow.tracking import Untracked, fill_result_spec, run_result_spec
 from silodem.spec import SpecError
 
 # Snakemake does not track imported code: every result that depends on the engine's physics
@@ -43,6 +44,18 @@ def spec_of(w):
 
 def fill_spec_of(w):
     return fill_spec(w.case, config["campaign"][w.case], config["run"], float(w.chi), int(w.seed))
+
+
+def untracked_spec(spec_of):
+    """A params function: the job's whole spec (``spec_of(wildcards)``), passed to its script
+    and not recorded by Snakemake (siloflow.tracking)."""
+    return lambda w: Untracked(spec_of(w))
+
+
+def recorded_spec(spec_of, part):
+    """A params function: ``part`` (fill_result_spec or run_result_spec) of the job's spec,
+    what Snakemake records and compares (siloflow.tracking)."""
+    return lambda w: part(spec_of(w))
 
 
 RUN_FILE = "results/runs/{case}/chi{chi}_R{R}_s{seed}.nc"

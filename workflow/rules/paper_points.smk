@@ -35,7 +35,11 @@ if PP_ERROR is None:
         params:
             runs=[{k: r[k] for k in ("name", "group", "point", "chi_f", "seed")} for r in PP_RUNS.values()],
             groups=PP_GROUPS,
-            config=PP,
+            analysis=PP["analysis"],
+            # the whole config, for the script and the tables' provenance lines: not recorded
+            # (siloflow.tracking), so that thread counts, resources and checkpoint intervals
+            # rerun nothing; what the tables depend on is recorded above
+            config=Untracked(PP),
             analysis_version=ANALYSIS_VERSION,
         log:
             f"{PP_DIR}/logs/paper_points_table.log",

@@ -1,6 +1,8 @@
 # Simulations: one settled fill and one discharge per run, for every set of runs in
 # SIMULATIONS (the default campaign, and the studies whose configs are usable): one rule pair,
-# written once.
+# written once.  Each job's script gets its whole spec (params.spec, not recorded); Snakemake
+# records and compares result_spec, the values its result depends on (siloflow.tracking): the
+# checkpoint interval reruns nothing, and a fill reruns only when its own values change.
 
 
 for sims in SIMULATIONS:
@@ -13,7 +15,8 @@ for sims in SIMULATIONS:
         wildcard_constraints:
             **sims.fill_constraints,
         params:
-            spec=sims.fill_spec,
+            spec=untracked_spec(sims.fill_spec),
+            result_spec=recorded_spec(sims.fill_spec, fill_result_spec),
             results_version=RESULTS_VERSION,
         log:
             sims.fill_log,
@@ -37,7 +40,8 @@ for sims in SIMULATIONS:
         wildcard_constraints:
             **sims.run_constraints,
         params:
-            spec=sims.run_spec,
+            spec=untracked_spec(sims.run_spec),
+            result_spec=recorded_spec(sims.run_spec, run_result_spec),
             results_version=RESULTS_VERSION,
         log:
             sims.run_log,

@@ -6,7 +6,7 @@ from siloflow import paper_points
 from siloflow.datasets import case_dataset
 
 with logged(snakemake.log[0]) as log:
-    cfg = snakemake.params.config
+    cfg = dict(snakemake.params.config)
     a = cfg["analysis"]
     runs = [dict(r, path=p, fill=f, fill_benchmark=fb, run_benchmark=rb) for r, p, f, fb, rb in
             zip(snakemake.params.runs, snakemake.input.runs, snakemake.input.fills,
