@@ -40,9 +40,9 @@ def base():
         dict(factor=f, level=str(lv), W_rel=w, W_rel_err=0.02)
         for f, lv, w in (("fill_height", 1.5, 0.01), ("silo_width", 3, -0.02), ("tangential_cap", "total", 0.03),
                          ("friction", 0.3, 0.11))])
-    peers = pd.DataFrame([dict(code="silodem", W=0.0340, W_err=0.0006, W_over_eq8=0.80, W_over_eq8_err=0.015),
-                          dict(code="LIGGGHTS", W=0.0345, W_err=0.0006, W_over_eq8=0.81, W_over_eq8_err=0.015),
-                          dict(code="YADE", W=0.0338, W_err=0.0008, W_over_eq8=0.80, W_over_eq8_err=0.02)])
+    peers = pd.DataFrame([dict(code=c, W_kg_s=w, W_err_kg_s=e, W_over_eq8=w / 0.0429, W_over_eq8_err=e / 0.0429)
+                          for c, w, e in (("silodem", 0.0340, 0.0006), ("LIGGGHTS", 0.0345, 0.0006),
+                                          ("YADE", 0.0338, 0.0008))])
     return replace(col, constants=constants, effective=effective, sensitivity=sensitivity, peers=peers)
 
 
@@ -147,7 +147,7 @@ LEVERS = {
                        1.0, 5.0),
     "open_choices": (_table("sensitivity", "W_rel", lambda v, x: v * x, lambda t: t.factor == "tangential_cap"),
                      1.0, 3.0),
-    "peer_codes": (_table("peers", "W", lambda v, x: v * x, lambda t: t.code == "YADE"), 1.0, 1.1),
+    "peer_codes": (_table("peers", "W_kg_s", lambda v, x: v * x, lambda t: t.code == "YADE"), 1.0, 1.1),
 }
 
 

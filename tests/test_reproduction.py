@@ -41,14 +41,14 @@ def test_fine_over_coarse_ratio_is_held_to_eq8_at_the_same_orifice(ten_points):
 
 
 def test_window_refits_reproduce_the_constants_fit_inside_the_edge(ten_points):
-    """The 'edge' window is the constants' own fit (points.csv's 1/nu); the exponent moves with
+    """The 'edge' window is the constants' own fit (the column's 1/nu); the exponent moves with
     the window by more than its error at chi_f = 0.5 (r < 0.8 R against r < 0.9 R)."""
-    points, _ = ten_points
+    points, col = ten_points
     w = phi_exponent_windows(points.datasets["A"])
-    t = points.table[points.table.group == "A"].set_index("chi_f")
+    t = col.runs[col.runs.case == "A"].set_index("chi_f")
     edge = w[w.window == "edge"].set_index("chi_f")
     for chi in t.index:
-        assert edge.inv_nu[chi] == pytest.approx(t.phi_exponent[chi], rel=1e-9)
+        assert edge.inv_nu[chi] == pytest.approx(t.inv_nu[chi], rel=1e-9)
     half = w[w.chi_f == 0.5].set_index("window")
     diff = half.inv_nu["0.9 R"] - half.inv_nu["0.8 R"]
     assert diff > 2 * math.hypot(half.inv_nu_err["0.9 R"], half.inv_nu_err["0.8 R"])

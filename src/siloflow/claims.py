@@ -167,9 +167,14 @@ def _mm(R) -> str:
     return f"{1e3 * R:g} mm"
 
 
-def _file(cols, name="ten points"):
-    c = cols.get(name)
-    return c[0].source if c and c[0].source else "points.csv"
+def _differing(cols) -> dict:
+    """The columns of ``cols`` whose verdict is 'differs'."""
+    return {name: cm for name, cm in cols.items() if cm[1].outcome.verdict == DIFFERS}
+
+
+def _file(cols):
+    """The files the differing columns read their runs from ('; ' between them)."""
+    return "; ".join(dict.fromkeys(c.source for c, _ in _differing(cols).values() if c.source)) or "the runs"
 
 
 # --------------------------------------------------------------------------- Fig. 2
@@ -193,7 +198,7 @@ def _slope(x, y, e):
 
 def _w_rises_reason(cols):
     return ("at the row's orifice radius W falls from one chi_f to the next, or its slope is not positive beyond "
-            "its errors: the W column of " + _file(cols) + " (and of the campaign's per_run.csv)")
+            "its errors: W of each run in " + _file(cols))
 
 
 @claim("w_rises", "W rises with the fine fraction chi_f", "2", "qualitative (experiments, 20 % from chi_f = 0 to 1)",
@@ -234,7 +239,7 @@ def _eq8_ratio(R, r_f, r_c):
        f"value: against Eq. 8's ratio at the same R, pull <= {MAX_PULL:g}; not resolved if error > "
        f"{W_RATIO_RESOLUTION:g}",
        reason=lambda cols: "the fines' flow rate over the coarse grains' departs from Eq. 8's at the same orifice: "
-                           "the W column of " + _file(cols) + " at chi_f = 0 and 1")
+                           "W at chi_f = 0 and 1 in " + _file(cols))
 def w_ratio(col: Column):
     cells = col.cells("W", "A")
     both = cells[cells.chi_f.isin([0.0, 1.0])]
@@ -273,7 +278,7 @@ def _phi_b_range(col, case):
 @claim("phi_b_range", "phi_B changes little with chi_f in case A, over a larger range in case B", "3b",
        "qualitative", f"trend: range of B - range of A > {MAX_PULL:g} sigma; not resolved if its error > "
                       f"{PHI_B_RESOLUTION:g}",
-       reason=lambda cols: "case B's bulk packing varies no more with chi_f than case A's: the phi_B column of "
+       reason=lambda cols: "case B's bulk packing varies no more with chi_f than case A's: phi_B of each run in "
                            + _file(cols))
 def phi_b_range(col: Column):
     (ra, ea, ta), (rb, eb, tb) = _phi_b_range(col, "A"), _phi_b_range(col, "B")
@@ -334,14 +339,13 @@ VC_TOLERANCE = 0.01
 
 
 def _vc_reason(cols):
-    return ("V_c / sqrt(2 g R) = sqrt(gamma) differs from 1 beyond its errors: the vc_scaled column of "
-            + _file(cols))
+    return "V_c / sqrt(2 g R) = sqrt(gamma) differs from 1 beyond its errors: gamma of each run in " + _file(cols)
 
 
 @claim("velocity_exponent", "exponent a of V(r) = V_c (1 - (r/R)^2)^a", "5", "1/2",
        f"value: pull <= {MAX_PULL:g} (mean over runs); not resolved if error > {A_RESOLUTION:g}",
-       reason=lambda cols: "the profiles are steeper or flatter than 1/2 beyond the errors: the velocity_exponent "
-                           "column of " + _file(cols))
+       reason=lambda cols: "the profiles are steeper or flatter than 1/2 beyond the errors: a of each run in "
+                           + _file(cols))
 def velocity_exponent(col: Column):
     m, e = _mean(col.cells("a"))
     out = value_rule(m, e, 0.5, 0.0, A_RESOLUTION)
@@ -359,14 +363,14 @@ def centre_velocity(col: Column):
 def _vc_spread_reason(case):
     def reason(cols):
         out = []
-        for name, (c, _) in cols.items():
+        for name, (c, _) in _differing(cols).items():
             t = c.cells("vc", case, (lambda x: x > 0) if case == "B" else None)
             if len(t) >= 2:
                 lo, hi = t.loc[t.value.idxmin()], t.loc[t.value.idxmax()]
                 out.append(f"{name}: V_c / sqrt(2 g R) from {lo.value:.3f} +- {lo.error:.3f} (chi_f = {lo.chi_f:g}) "
                            f"to {hi.value:.3f} +- {hi.error:.3f} (chi_f = {hi.chi_f:g})")
         return ("the scaled centre velocity varies with chi_f by more than 1 % beyond its errors ("
-                + "; ".join(out) + "; vc_scaled in " + _file(cols) + ")")
+                + "; ".join(out) + "; gamma of each run in " + _file(cols) + ")")
     return reason
 
 
@@ -402,7 +406,7 @@ VC_B0_EXCESS, VC_B0_RESOLUTION = 0.07, 0.035
        f"value: against +7 % +- {100 * VC_TOLERANCE:g} %, pull <= {MAX_PULL:g}; not resolved if error > "
        f"{100 * VC_B0_RESOLUTION:g} %",
        reason=lambda cols: "the pure coarse grains' scaled centre velocity stands no further from the other chi_f's "
-                           "than the values of this row, not 7 % above them: vc_scaled in " + _file(cols))
+                           "than the values of this row, not 7 % above them: gamma of each run in " + _file(cols))
 def vc_b0(col: Column):
     cells = col.cells("vc", "B")
     vals = []
@@ -458,7 +462,7 @@ def species_profiles(col: Column):
        f"value: mean V_c / sqrt(2 g R) of case B (chi_f > 0) over case A's - 1 against 0 +- {100 * VC_TOLERANCE:g} %, "
        f"pull <= {MAX_PULL:g}; not resolved if error > {100 * VC_TOLERANCE:g} %",
        reason=lambda cols: "case B's heavier, larger grains leave the orifice at another scaled velocity than case "
-                           "A's: vc_scaled in " + _file(cols))
+                           "A's: gamma of each run in " + _file(cols))
 def inertia_size(col: Column):
     (ma, ea), (mb, eb) = _mean(col.cells("vc", "A")), _mean(col.cells("vc", "B", lambda x: x > 0))
     if not (np.isfinite(ma) and np.isfinite(mb)):
@@ -476,12 +480,12 @@ FINE_RESOLUTION = 0.02
 
 def _fines_reason(cols):
     out = []
-    for name, (c, _) in cols.items():
+    for name, (c, _) in _differing(cols).items():
         t = c.cells("fine_ratio", "A", lambda x: 0 < x < 1)
         if len(t):
             out.append(f"{name}: {100 * (t.value.min() - 1):+.1f} to {100 * (t.value.max() - 1):+.1f} %")
     return ("the outlet carries a small excess of fines against the bulk in case A's mixtures ("
-            + "; ".join(out) + "; fine_fraction_ratio in " + _file(cols)
+            + "; ".join(out) + "; the fine fraction per annulus in the datasets of " + _file(cols)
             + "), which the paper's 'nearly the same' does not quantify")
 
 
@@ -501,7 +505,7 @@ INV_NU_RESOLUTION = 0.0625
 
 @claim("phi_exponent", "exponent 1/nu of phi(r) = phi_c (1 - (r/R)^2)^(1/nu), fitted inside r = R - r_c", "6b",
        "1/4", f"value: pull <= {MAX_PULL:g} (mean over runs); not resolved if error > {INV_NU_RESOLUTION:g}",
-       reason=lambda cols: "1/nu differs from 1/4 beyond its errors: the phi_exponent column of " + _file(cols))
+       reason=lambda cols: "1/nu differs from 1/4 beyond its errors: nu of each run in " + _file(cols))
 def phi_exponent(col: Column):
     m, e = _mean(col.cells("inv_nu"))
     out = value_rule(m, e, 0.25, 0.0, INV_NU_RESOLUTION)
@@ -517,12 +521,12 @@ def phi_exponent(col: Column):
 
 def _shape_reason(cols):
     out = []
-    for name, (c, _) in cols.items():
+    for name, (c, _) in _differing(cols).items():
         t = c.cells("inv_nu", "A").sort_values("chi_f")
         if len(t):
             out.append(f"{name}: " + ", ".join(f"{v:.2f}" for v in t.groupby("chi_f").value.mean()))
-    return ("1/nu of case A falls with chi_f (from chi_f = 0 to 1, " + "; ".join(out)
-            + "; phi_exponent in " + _file(cols) + "): the shape of phi(r) depends on the mixture")
+    return ("1/nu of case A changes with chi_f beyond its errors (chi_f = 0 to 1: " + "; ".join(out)
+            + "; nu of each run in " + _file(cols) + "): the shape of phi(r) depends on the mixture")
 
 
 @claim("phi_shape", "shape of phi(r) almost not affected by chi_f (1/nu, case A)", "6b",
@@ -603,22 +607,38 @@ def _eq7_curve(col: Column, n=61):
     return x, f / paper - 1, np.sqrt(np.maximum(var, 0)) / paper
 
 
+#: the paper's own code: the row of reference/peer_flow_rate/flow_rate.csv that the level is
+#: compared with
+PAPER_CODE = "YADE"
+
+
 def _level_reason(cols):
-    """Why W lies below Eq. 8 with the paper's constants: the kit problem in three codes and the
-    sensitivity study's open choices, as measured."""
+    """Why W lies below Eq. 8 with the paper's constants, from the measurements: the benchmark
+    kit's silo in three codes (does the paper's own code, YADE, with the stated law, give the
+    same W / Eq. 8 as this engine?) and the sensitivity study's grain friction."""
     parts = []
     peers = next((c.peers for c, _ in cols.values() if c.peers is not None), None)
     if peers is not None and len(peers):
         codes = ", ".join(f"{r.code} {r.W_over_eq8:.3f} +- {r.W_over_eq8_err:.3f}" for r in peers.itertuples())
-        parts.append(f"on the benchmark kit's silo (monodisperse, R' = 7.5, the paper's contact law) W / Eq. 8 is "
-                     f"{codes} (reference/peer_flow_rate/flow_rate.csv): the paper's own code (YADE) with its "
-                     f"stated law lies as far below Eq. 8 as this engine, so the level belongs to the stated model, "
-                     f"not to the engine")
+        text = (f"on the benchmark kit's silo (monodisperse, R' = 7.5, the paper's contact law) W / Eq. 8 is {codes} "
+                f"(reference/peer_flow_rate/flow_rate.csv)")
+        own, ours = peers[peers.code == PAPER_CODE], peers[peers.code == "silodem"]
+        if len(own) and len(ours):
+            o, u = own.iloc[0], ours.iloc[0]
+            pull = (o.W_over_eq8 - u.W_over_eq8) / math.hypot(o.W_over_eq8_err, u.W_over_eq8_err)
+            below = (1 - o.W_over_eq8) / o.W_over_eq8_err
+            if abs(pull) <= MAX_PULL and below > MAX_PULL:
+                text += (f": the paper's own code with its stated law lies {100 * (1 - o.W_over_eq8):.0f} % below "
+                         f"Eq. 8, as this engine does (difference {pull:+.1f} sigma), so the level belongs to the "
+                         f"stated model, not to this engine")
+            else:
+                text += f": the paper's own code and this engine differ by {pull:+.1f} sigma"
+        parts.append(text)
     sens = next((c.sensitivity for c, _ in cols.values() if c.sensitivity is not None), None)
     if sens is not None and len(sens):
         f = sens[sens.factor == "friction"]
         if len(f):
-            r = f.iloc[f.W_rel.abs().argmax()]
+            r = f.iloc[int(np.argmax(f.W_rel.abs().values))]
             parts.append(f"of the choices around the paper's law the grain friction moves W most (mu = {r.level}: "
                          f"{100 * r.W_rel:+.0f} +- {100 * r.W_rel_err:.0f} %, reference/sensitivity/sensitivity.csv)")
     parts.append("the paper fitted Eq. 7's constants to its experiments and puts its own simulations below them "
@@ -654,7 +674,7 @@ ALPHA_AROUND, ALPHA_TOLERANCE, ALPHA_RESOLUTION = 10.0, 2.0, 1.0
        reason=lambda cols: "alpha of the Eq. 7 fit lies outside 8-12 beyond its error: alpha of the constants")
 def alpha_ten(col: Column):
     a, e = col.constant("alpha")
-    out = value_rule(a, e, ALPHA_AROUND, ALPHA_TOLERANCE, ALPHA_RESOLUTION)
+    out = value_rule(a, e, ALPHA_AROUND, ALPHA_TOLERANCE, ALPHA_RESOLUTION, ratio=False)
     return None if out is None else Measurement(a, e, _num(a, e), out)
 
 
@@ -756,8 +776,8 @@ def peer_codes(col: Column):
     t = col.peers
     if t is None or len(t) < 2:
         return None
-    out = same_rule([(t.W.values, t.W_err.values)], 0.0, PEER_RESOLUTION, relative=True)
-    text = "kit silo10k: " + ", ".join(f"{r.code} {_num(r.W, r.W_err)} kg/s" for r in t.itertuples())
+    out = same_rule([(t.W_kg_s.values, t.W_err_kg_s.values)], 0.0, PEER_RESOLUTION, relative=True)
+    text = "kit silo10k: " + ", ".join(f"{r.code} {_num(r.W_kg_s, r.W_err_kg_s)} kg/s" for r in t.itertuples())
     return None if out is None else Measurement(math.nan, math.nan, text, out)
 
 

@@ -19,7 +19,7 @@ with logged(snakemake.log[0]) as log:
     points, seeds = None, None
     if "pp_points" in inp.keys():
         pp = read_reference(inp.pp_points.rsplit("/", 1)[0])
-        points = column_from_datasets(POINTS, pp.datasets, inp.pp_points)
+        points = column_from_datasets(POINTS, pp.datasets, inp.pp_points.rsplit("/", 1)[0] + "/points_{A,B}.nc")
         seeds = seed_columns(points, pp.datasets)
     table = reproduction_frame(campaign, points, seeds)
     print(table.to_string(), file=log)
