@@ -7,8 +7,12 @@ the net crossings of z = 0 every 1000 steps (silodem: from its crossing log; LIG
 thermo rows of the kit's discharge.in; YADE: the HIST lines of the kit's discharge.py; both
 through the kit's run.sh with KEEP_LOGS).
 
-    python benchmarks/peer_flow_rate.py --codes silodem liggghts yade --crossings 3000 --yade-steps 120000 \
+    python benchmarks/peer_flow_rate.py --codes silodem liggghts yade --crossings 1000 --yade-steps 120000 \
         --out reference/peer_flow_rate
+
+(the shipped reduction, reference/peer_flow_rate/, ran it as two invocations into the same OUT:
+``--codes yade --yade-steps 120000`` and ``--codes silodem liggghts --crossings 1000``; its
+README names them).
 
 Start-up rule, the same for every code: the series is cut into bins of RATE_BIN_STEPS
 (5000 steps = 0.0157 s, about 50 crossings) and silodem's crossing-rate rule
@@ -26,8 +30,9 @@ from the series already there.  ``--crossings N`` sizes the runs: silodem runs u
 window holds N net crossings; LIGGGHTS and YADE run a fixed number of steps (``--steps``, by
 default the steps silodem needed, from this invocation or from OUT/series_silodem.csv, plus
 5 %; ``--yade-steps`` for YADE alone, which steps about 18 times slower).  The codes can also
-run one per invocation into the same OUT (each series keeps its own command).  particle_steps_per_s counts the steps after the first WARM_STEPS = 2000 (run.sh's
-split), on whatever load the machine carried.
+run one per invocation into the same OUT (each series keeps its own command).
+particle_steps_per_s counts the steps after the first WARM_STEPS = 2000 (run.sh's split), on
+whatever load the machine carried.
 """
 from __future__ import annotations
 
@@ -265,7 +270,7 @@ def window_study(t, net):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--codes", nargs="+", choices=CODES, default=list(CODES))
-    ap.add_argument("--crossings", type=int, default=3000, help="net crossings in silodem's steady window")
+    ap.add_argument("--crossings", type=int, default=1000, help="net crossings in silodem's steady window")
     ap.add_argument("--steps", type=int, default=None,
                     help="steps of the LIGGGHTS and YADE runs (default: silodem's steps + 5 %%)")
     ap.add_argument("--yade-steps", type=int, default=None, help="steps of the YADE run (default: as --steps)")
