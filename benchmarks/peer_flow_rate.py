@@ -54,6 +54,8 @@ import numpy as np
 from silo_bench import DEFAULT_BENCH, load_case, make_system
 
 CODES = ("silodem", "liggghts", "yade")
+#: the codes' names in flow_rate.csv (siloflow.claims reads YADE's row as the paper's code)
+NAME = {"silodem": "silodem", "liggghts": "LIGGGHTS", "yade": "YADE"}
 RECORD_STEPS = 1000       # the decks' thermo / HIST period
 WARM_STEPS = 2000         # steps before the timed part (run.sh's TRANSIENT_STEPS)
 RATE_BIN_STEPS = 5000     # bin of the start-up rule
@@ -185,7 +187,7 @@ def version(code):
     if code == "silodem":
         return "silodem " + _git("rev-parse", "--short", "HEAD")
     out = subprocess.run(["dpkg-query", "-W", "-f=${Version}", code], capture_output=True, text=True)
-    return f"{code} {out.stdout.strip() or 'unknown'} (Debian)"
+    return f"{NAME[code]} {out.stdout.strip() or 'unknown'} (Debian)"
 
 
 def _git(*args):
@@ -238,9 +240,10 @@ def write_reduction(out):
         if not p.is_file():
             continue
         meta, steps, t, net = read_series(p)
-        rows.append(dict(code=code, version=meta["version"], steps=int(steps[-1]), **reduce_series(t, net),
-                         particle_steps_per_s=float(meta["particle_steps_per_s"])))
-        head += [f"{code}: {k}={meta[k]}" for k in ("command", "date", "git", "machine", "wall_s")]
+        name = NAME[code]
+        rows.append(dict(code=name, version=f"{name} {meta['version'].split(' ', 1)[1]}", steps=int(steps[-1]),
+                         **reduce_series(t, net), particle_steps_per_s=float(meta["particle_steps_per_s"])))
+        head += [f"{name}: {k}={meta[k]}" for k in ("command", "date", "git", "machine", "wall_s")]
     with open(out / "flow_rate.csv", "w") as f:
         f.writelines(f"# {h}\n" for h in head)
         f.write(",".join(COLUMNS) + "\n")

@@ -32,7 +32,7 @@ def test_shipped_csv_is_self_consistent():
     errors positive and below 3 % of W; provenance on the '#' lines."""
     head, cols, rows = _shipped()
     assert tuple(cols) == pfr.COLUMNS
-    assert [r["code"] for r in rows] == list(pfr.CODES)
+    assert [r["code"] for r in rows] == [pfr.NAME[c] for c in pfr.CODES]
     eq8 = flow_rate_eq8(7.5e-3 / 1e-3, 2400.0, 1e-3)
     for r in rows:
         w, err = float(r["W_kg_s"]), float(r["W_err_kg_s"])
@@ -52,9 +52,9 @@ def test_shipped_csv_is_self_consistent():
 def test_shipped_series_give_the_shipped_rows():
     """Each shipped series, reduced again by the script's rule and estimator, gives its row."""
     _, _, rows = _shipped()
-    for r in rows:
-        meta, steps, t, net = pfr.read_series(SHIPPED / f"series_{r['code']}.csv")
-        assert meta["code"] == r["code"] and int(steps[-1]) == int(r["steps"])
+    for code, r in zip(pfr.CODES, rows):
+        meta, steps, t, net = pfr.read_series(SHIPPED / f"series_{code}.csv")
+        assert meta["code"] == code and pfr.NAME[code] == r["code"] and int(steps[-1]) == int(r["steps"])
         assert np.all(np.diff(steps) == pfr.RECORD_STEPS)
         got = pfr.reduce_series(t, net)
         for k in ("t_start_s", "t_end_s", "W_kg_s", "W_err_kg_s", "W_over_eq8"):
