@@ -114,9 +114,15 @@ def column_from_datasets(name, datasets, source="", w_scatter=math.nan, **studie
 
 
 def seed_columns(column: Column, datasets: dict) -> dict:
-    """{seed: Column} of a column of several seeds, each fitted on its own seed."""
+    """{seed: Column} of a column of several seeds, each fitted on its own seed; only the seeds
+    that hold a run at every (case, chi_f, R) of the column (a seed still being run is left
+    out of the per-seed verdicts, not judged on part of the points)."""
+    cells = set(zip(column.runs.case, column.runs.chi_f, column.runs.R))
     out = {}
     for s in column.seeds:
+        mine = column.runs[column.runs.seed == s]
+        if set(zip(mine.case, mine.chi_f, mine.R)) != cells:
+            continue
         one = column_from_datasets(column.name, {c: ds.sel(seed=[s]) for c, ds in datasets.items()}, column.source)
         out[s] = replace(one, effective=column.effective, sensitivity=column.sensitivity, peers=column.peers)
     return out
