@@ -267,3 +267,17 @@ def test_seeds_are_judged_one_by_one(base):
 def test_the_pair_level_counts_every_pair_of_a_row(base):
     m = BY_KEY["vc_same_A"].measure(base)
     assert f"of {pair_level(10):.2f} (10 pairs)" in m.outcome.statistic
+
+
+def test_a_seed_without_every_point_is_not_judged_alone(tmp_path):
+    """seed_columns leaves out a seed that lacks a point (still being run) instead of judging
+    it on part of the points; the seed that has them all is kept."""
+    import xarray as xr
+    from siloflow.reproduction import seed_columns
+    points = read_reference(ROOT / "reference/paper_points")
+    a = points.datasets["A"]
+    two = xr.concat([a, a.sel(chi_f=[0.5, 1.0]).assign_coords(seed=[2])], dim="seed")
+    datasets = {"A": two, "B": points.datasets["B"]}
+    col = column_from_datasets("ten points", datasets)
+    assert col.seeds == (1, 2)
+    assert sorted(seed_columns(col, datasets)) == [1]
