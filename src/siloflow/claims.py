@@ -2,7 +2,7 @@
 
 A ``Column`` holds one body of evidence (the default campaign, or the ten points at the
 paper's scale, or one seed of them): a per-run table with the same columns whatever its source
-(``runs_table``), the fitted constants of siloflow.constants, the seed scatter to add where a
+(siloflow.reproduction.runs_table), the fitted constants of siloflow.constants, the seed scatter to add where a
 cell has a single seed, and the studies a row beyond the paper reads.  Each claim is a function
 ``Column -> Measurement | None`` registered in ``CLAIMS`` with its text, figure, the paper's
 value and its rule (siloflow.verdicts); the same function judges every column, so a row's two
@@ -16,7 +16,7 @@ error, W-derived quantities with the relative scatter of one run's W where the c
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -40,7 +40,8 @@ W_DERIVED = ("W", "w_eq8", "omega_phi_c")
 
 @dataclass(frozen=True)
 class Column:
-    """One body of evidence.  name: 'campaign' or 'ten points'; runs: ``runs_table``; constants:
+    """One body of evidence.  name: 'campaign' or 'ten points'; runs: one row per run, RUN_KEYS
+    and RUN_VALUES with their errors (siloflow.reproduction.runs_table); constants:
     siloflow.constants.fit_all's; w_scatter: relative SD of one run's W over seeds, added to a
     single-seed cell's W-derived errors (NaN: none); effective: the effective-size comparison
     (siloflow.effective_size.compare) or None; sensitivity: the sensitivity study's level
@@ -60,10 +61,6 @@ class Column:
     @property
     def seeds(self) -> tuple:
         return tuple(sorted(int(s) for s in self.runs.seed.unique())) if len(self.runs) else ()
-
-    def seed(self, seed: int, constants: dict) -> "Column":
-        """The column restricted to one seed, with that seed's own constants; no seed scatter."""
-        return replace(self, runs=self.runs[self.runs.seed == seed], constants=constants, w_scatter=math.nan)
 
     def cells(self, q: str, case=None, chi=None) -> pd.DataFrame:
         """Per (case, chi_f, R): the seed mean of quantity ``q``, its error and the number of
@@ -135,12 +132,13 @@ class Claim:
 CLAIMS: list[Claim] = []
 
 
-def claim(key, text, figure, paper, rule, origin=PAPER, reason=None):
-    """Register the decorated measure function as the claim ``key`` (Claim's fields)."""
+def claim(key, text, figure, paper, rule, origin=PAPER, *, reason):
+    """Register the decorated measure function as the claim ``key`` (Claim's fields); every
+    claim names the measurement that explains a 'differs' (``reason``)."""
     def register(fn):
         if any(c.key == key for c in CLAIMS):
             raise ValueError(f"claim {key!r} registered twice")
-        CLAIMS.append(Claim(key, text, figure, paper, rule, origin, fn, reason or (lambda cols: "")))
+        CLAIMS.append(Claim(key, text, figure, paper, rule, origin, fn, reason))
         return fn
     return register
 
