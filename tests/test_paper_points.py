@@ -145,6 +145,18 @@ def test_config_holds_the_paper_s_ten_simulations():
     assert set(heights.values()) == {stiff["fill_height"]}
 
 
+def test_an_extra_runs_only_its_own_seeds():
+    """An extra with ``seeds: [1]`` in a config of seeds 1 and 2 runs at seed 1 alone; a seed
+    the config does not have is refused, naming the extra."""
+    cfg = dict(CONFIG, seeds=[1, 2])
+    cfg["extra"] = {g: dict(x, seeds=[1]) for g, x in CONFIG["extra"].items()}
+    names = [r["name"] for r in paper_points_table(cfg)]
+    assert sum(n.endswith("_s2") for n in names) == 10 and sum(n.endswith("_s1") for n in names) == 14
+    bad = dict(cfg, extra={"B_soft": dict(CONFIG["extra"]["B_soft"], seeds=[3])})
+    with pytest.raises(ValueError, match="extra 'B_soft' has seeds \\[3\\]"):
+        paper_points_table(bad)
+
+
 def test_paper_points_table_names_bad_entries():
     rows = paper_points_table(TINY)
     assert [r["name"] for r in rows] == ["A_chi0_s1", "A_chi1_s1", "B_chi1_s1", "A_low_fill_chi1_s1"]
@@ -170,7 +182,8 @@ def test_dry_run_plans_the_ten_points(tmp_path):
     assert stats["paper_points_run"] == n and stats["paper_points_fill"] == n
     assert stats["paper_points_table"] == 1
     stats = planned_jobs(work, "paper_points_ten")
-    assert stats["paper_points_run"] == 10 and stats["paper_points_fill"] == 10
+    ten = 10 * len(CONFIG["seeds"])
+    assert stats["paper_points_run"] == ten and stats["paper_points_fill"] == ten
     assert "paper_points_table" not in stats
 
 
@@ -321,9 +334,10 @@ def test_shipped_case_B_grains_and_provenance():
         assert f"\n# {key}: " in head, key
     for group, rows in points.groupby("group"):
         with xr.open_dataset(REF / f"points_{group}.nc") as ds:
-            assert ds.sizes["chi_f"] == len(rows) and "analysis_git_revision" in ds.attrs
+            assert ds.sizes["chi_f"] == rows.chi_f.nunique() and ds.sizes["seed"] == rows.seed.nunique()
+            assert "analysis_git_revision" in ds.attrs
     b = points[points.case == "B"]
-    assert len(b) == 9
+    assert len(b[b.seed == 1]) == 9
     soft = b.group.str.startswith("B_soft")
     assert (b[~soft].fill_overlap_max < 0.05).all() and (b[~soft].phi_B < 0.62).all()
     assert (b[soft].fill_overlap_max > 0.2).all()

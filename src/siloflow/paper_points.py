@@ -249,7 +249,8 @@ def read_reference(folder, groups=("A", "B")) -> PaperPoints:
 def merge_reductions(folders, out) -> pd.DataFrame:
     """One paper-points reduction of several, each of other seeds of the same points (e.g. the
     shipped seed 1 and a rebuilt seed 2): points.csv concatenated, comparison.csv remade from
-    it, each group's points_<group>.nc joined along seed (a group in one folder only is copied).
+    it (rows in the order of the folders, as a config's run table orders its seeds), each
+    group's points_<group>.nc joined along seed (a group in one folder only is copied).
     The merged CSVs carry this call's provenance and each input's as 'input_<i>_<key>' lines.
     Raises ValueError naming a run present in two folders, or a folder without points.csv.
     Returns the merged points table."""
@@ -265,7 +266,6 @@ def merge_reductions(folders, out) -> pd.DataFrame:
     twice = sorted(points.name[points.name.duplicated()])
     if twice:
         raise ValueError(f"merge: run(s) {', '.join(twice)} in more than one of the reductions")
-    points = points.sort_values(["point", "group", "seed", "chi_f"], kind="stable").reset_index(drop=True)
     extra = machine_and_date()
     for i, f in enumerate(folders):
         for key in ("git_revision", "created", "machine"):

@@ -45,19 +45,28 @@ def sensitivity_table(sconfig: dict) -> list[dict]:
 def paper_points_table(pconfig: dict) -> list[dict]:
     """Every run of a paper-points config (config/paper_points.yaml): each point's spec at
     each of its chi_f, and each extra run (an entry of ``extra``: its point's spec with the
-    extra's keys merged over it, at its one chi_f), for every seed.  Returns dicts of name
+    extra's keys merged over it, at its one chi_f), for every seed (an extra's own ``seeds``,
+    where it gives them, among the config's).  Returns dicts of name
     (run path stem, e.g. 'A_chi0.25_s1'), group (the point or extra's key), point (the case
     group it belongs to), chi_f, seed and spec (mapping).  Raises ValueError naming the group
-    and chi_f of a bad spec, or an extra whose point does not exist."""
-    groups = [(g, g, p["spec"], p["chi_f"]) for g, p in pconfig["points"].items()]
+    and chi_f of a bad spec, an extra whose point does not exist, or an extra's seed that is not
+    one of the config's."""
+    seeds = [int(s) for s in pconfig["seeds"]]
+    groups = [(g, g, p["spec"], p["chi_f"], seeds) for g, p in pconfig["points"].items()]
     for g, x in (pconfig.get("extra") or {}).items():
         if x["point"] not in pconfig["points"]:
             raise ValueError(f"paper points: extra {g!r} names point {x['point']!r}; the points are "
                              f"{sorted(pconfig['points'])}")
-        groups.append((g, x["point"], merged(pconfig["points"][x["point"]]["spec"], x["spec"]), [x["chi_f"]]))
+        own = [int(s) for s in x.get("seeds", seeds)]
+        if set(own) - set(seeds):
+            raise ValueError(f"paper points: extra {g!r} has seeds {sorted(set(own) - set(seeds))} that are not "
+                             f"among the config's seeds {seeds}")
+        groups.append((g, x["point"], merged(pconfig["points"][x["point"]]["spec"], x["spec"]), [x["chi_f"]], own))
     rows = []
-    for seed in pconfig["seeds"]:
-        for group, point, spec, chis in groups:
+    for seed in seeds:
+        for group, point, spec, chis, group_seeds in groups:
+            if seed not in group_seeds:
+                continue
             for chi in chis:
                 full = merged(pconfig["run"], spec)
                 full.update(chi_f=float(chi), seed=int(seed))

@@ -35,6 +35,7 @@ properties:
         label: {type: string}
         point: {type: string, description: the point whose spec this run starts from}
         chi_f: {type: number, minimum: 0, maximum: 1}
+        seeds: {$ref: "common.schema.yaml#/definitions/seeds", description: "the seeds this run has (default: the config's)"}
         spec: {type: object, description: run-spec keys merged over the point's}
       required: [label, point, chi_f, spec]
   analysis: {$ref: "common.schema.yaml#/definitions/analysis"}
