@@ -195,7 +195,8 @@ def markdown_table(points: pd.DataFrame, config: dict) -> str:
     paper-points config): one line per run, each quantity with its standard error, '-' where
     it is undefined (the fine fraction of a pure species), and the settled fill's largest pair
     overlap over the smaller radius with its 99th percentile.  A run beside the ten names what
-    differs from its point: the paper's k_n (case B's soft grains) and the fill height."""
+    differs from its point: the paper's k_n (case B's soft grains) and the fill height; the
+    seed where the table holds several."""
     from siloflow.studies import paper_points_table
     from silodem.spec import DEFAULTS
 
@@ -210,6 +211,8 @@ def markdown_table(points: pd.DataFrame, config: dict) -> str:
             label.append("paper's k_n")
         if nominal[r["name"]] != point_height[r["point"]]:
             label.append(f"fill {nominal[r['name']]:g} m")
+        if points.seed.nunique() > 1:
+            label.append(f"seed {int(r['seed'])}")
         cells = [", ".join(label) + f", chi_f = {r['chi_f']:g}", f"{int(r['n_particles']):,}"]
         for _, q, decimals in TABLE_COLUMNS:
             value, err = r[q], r[q + "_err"]
