@@ -13,7 +13,7 @@
 # N_c = 2e4 pure coarse grains, is not consistent with the same silo and fill: it would fill
 # this silo to 2.3 diameters in case A (below the paper's four) and to 10.4 in case B.  Every
 # run here fills to the same height (A: four silo diameters; B: see below).
-seeds: [1]
+seeds: [1, 2]                   # the ten points' seeds; the runs beside them: extra.<name>.seeds
 threads_per_simulation: 1
 run:                            # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
   discharge: {steady_crossings: 5000, clog_time: 0.3}
@@ -89,6 +89,7 @@ extra:                          # beside the ten, at one chi_f of case B: fill h
   B_fill_high:
     label: case B, stiff grains, fill height 0.4 m
     point: B                    # the spec of this point, with the keys below merged over it
+    seeds: [1]
     chi_f: 0.16
     spec: {fill_height: 0.4}
   B_soft:
@@ -96,6 +97,7 @@ extra:                          # beside the ten, at one chi_f of case B: fill h
     # 0.8 of the radius: the fines' overlaps under coarse grains (above)
     label: case B, paper's k_n = 2000 N/m
     point: B
+    seeds: [1]
     chi_f: 0.16
     # Filled as before (settled at the default 1e-4 m g r, at the discharge's time step): the
     # stiff grains' fill levers were not measured on these soft ones, which ring after landing
@@ -106,11 +108,13 @@ extra:                          # beside the ten, at one chi_f of case B: fill h
   B_soft_coarse:
     label: case B, paper's k_n = 2000 N/m, pure coarse
     point: B
+    seeds: [1]
     chi_f: 0.0
     spec: *soft
   B_soft_fill_low:
     label: case B, paper's k_n = 2000 N/m, fill height 0.1 m
     point: B
+    seeds: [1]
     chi_f: 0.16
     spec: {<<: *soft, fill_height: 0.1}
 analysis:

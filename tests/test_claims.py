@@ -23,11 +23,11 @@ BY_KEY = {c.key: c for c in CLAIMS}
 
 @pytest.fixture(scope="module")
 def base():
-    """The shipped ten points as a column, with a seed scatter of W of 3 % and synthetic
-    studies: an effective-size table, per-chi_f saturation levels, a sensitivity table and the
-    three codes' flow rates."""
+    """The shipped ten points' seed 1 as a column, with a seed scatter of W of 3 % and
+    synthetic studies: an effective-size table, per-chi_f saturation levels, a sensitivity
+    table and the three codes' flow rates."""
     points = read_reference(ROOT / "reference/paper_points")
-    col = column_from_datasets("campaign", {"A": points.datasets["A"], "B": points.datasets["B"]}, "points.csv",
+    col = column_from_datasets("campaign", {c: points.datasets[c].sel(seed=[1]) for c in ("A", "B")}, "points.csv",
                                w_scatter=0.03)
     constants = dict(col.constants)
     for chi, v in zip((0.0, 0.25, 0.5, 0.75, 1.0), (0.60, 0.61, 0.62, 0.61, 0.60)):
@@ -275,9 +275,9 @@ def test_a_seed_without_every_point_is_not_judged_alone(tmp_path):
     import xarray as xr
     from siloflow.reproduction import seed_columns
     points = read_reference(ROOT / "reference/paper_points")
-    a = points.datasets["A"]
+    a = points.datasets["A"].sel(seed=[1])
     two = xr.concat([a, a.sel(chi_f=[0.5, 1.0]).assign_coords(seed=[2])], dim="seed")
-    datasets = {"A": two, "B": points.datasets["B"]}
+    datasets = {"A": two, "B": points.datasets["B"].sel(seed=[1])}
     col = column_from_datasets("ten points", datasets)
     assert col.seeds == (1, 2)
     assert sorted(seed_columns(col, datasets)) == [1]

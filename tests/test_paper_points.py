@@ -104,7 +104,7 @@ def test_config_holds_the_paper_s_ten_simulations():
     in a fill of four diameters; at least 5000 steady crossings per run; the extra runs of
     case B share its spec but their own keys."""
     rows = paper_points_table(CONFIG)
-    ten = [r for r in rows if r["group"] in ("A", "B")]
+    ten = [r for r in rows if r["group"] in ("A", "B") and r["seed"] == CONFIG["seeds"][0]]
     assert sorted((r["group"], r["chi_f"]) for r in ten) == sorted(
         [("A", c) for c in (0.0, 0.25, 0.5, 0.75, 1.0)] + [("B", c) for c in (0.0, 0.02, 0.06, 0.16, 1.0)])
     for r in ten:
@@ -195,7 +195,9 @@ def test_priorities_put_the_longest_chains_first():
     prio = paper_points_priorities(rows)
     assert sorted(prio.values()) == list(range(len(rows)))
     order = sorted(prio, key=prio.get, reverse=True)
-    assert order[:5] == [f"A_chi{c}_s1" for c in ("1", "0.75", "0.5", "0.25", "0")]
+    n = len(CONFIG["seeds"])
+    assert [name.rsplit("_s", 1)[0] for name in order[:5 * n]] == [f"A_chi{c}" for c in ("1", "0.75", "0.5", "0.25", "0")
+                                                                   for _ in range(n)]
     soft = [n for n in order if n.startswith("B_soft")]
     assert order[-len(soft):] == soft and len(soft) == 3
 
@@ -374,8 +376,8 @@ def test_figures_overlay_the_shipped_points(tmp_path):
     ys = [ln.get_ydata() for ln in stars(fig, "$R'")]
     assert np.allclose(np.sort(np.concatenate(ys)), np.sort(ten.omega_phi_c))
     fig = figures.fig2(tmp_path / "fig2.pdf", {"A": None, "B": None}, paper_points=pp)
-    ys = [ln.get_ydata() for ln in stars(fig, "$W$", axis="y")]
-    assert np.allclose(np.sort(np.concatenate(ys)), np.sort(ten.W))
+    ys = [ln.get_ydata() for ln in stars(fig, "$W$", axis="y")]       # the seeds' mean of each point
+    assert np.allclose(np.sort(np.concatenate(ys)), np.sort(ten.groupby(["group", "chi_f"]).W.mean()), rtol=0.01)
     fig = figures.fig8(tmp_path / "fig8.pdf", None, {}, paper_points=pp)
     xy = np.concatenate([np.column_stack(ln.get_data()) for ln in fig.axes[0].lines if ln.get_marker() == "*"])
     want = np.column_stack([ten.R / ten.r_e, ten.W / (ten.rho * math.sqrt(9.81) * ten.r_e**2.5)])

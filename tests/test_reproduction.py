@@ -14,11 +14,11 @@ from siloflow.reproduction import (COLUMNS, column_from_datasets, markdown_table
 
 @pytest.fixture(scope="module")
 def ten_points():
-    """The shipped ten points as the ten points' column."""
+    """The shipped ten points' seed 1 as the ten points' column."""
     points = read_reference(ROOT / "reference/paper_points")
-    col = column_from_datasets("ten points", {"A": points.datasets["A"], "B": points.datasets["B"]},
-                               "reference/paper_points/points.csv")
-    return points, col
+    datasets = {c: points.datasets[c].sel(seed=[1]) for c in ("A", "B")}
+    col = column_from_datasets("ten points", datasets, "reference/paper_points/points.csv")
+    return points._replace(table=points.table[points.table.seed == 1], datasets=datasets), col
 
 
 def _row(frame, key):

@@ -13,7 +13,7 @@
 # N_c = 2e4 pure coarse grains, is not consistent with the same silo and fill: it would fill
 # this silo to 2.3 diameters in case A (below the paper's four) and to 10.4 in case B.  Every
 # run here fills to the same height (A: four silo diameters; B: see below).
-seeds: [1]
+seeds: [1, 2]                   # the ten points' seeds; the runs beside them: extra.<name>.seeds
 threads_per_simulation: 1
 run:                            # silodem run-spec keys shared by every run (silodem.spec.DEFAULTS)
   discharge: {steady_crossings: 5000, clog_time: 0.3}
@@ -26,7 +26,8 @@ points:                         # the paper's ten: one orifice per case, its fiv
       case: A
       orifice_radius: 0.015
       silo_radius: 0.0322
-      fill_height: 0.2575       # 4 silo diameters: 35,000 (chi_f = 0) to 118,000 (chi_f = 1) grains
+      fill_height: 0.2575       # 4 silo diameters: 35,598 (chi_f = 0) to 120,144 (chi_f = 1) grains
+                                # (reference/paper_points/points.csv, n_particles)
       # poured in 16 layers, each once the one before has landed (silodem.filling): the grains
       # land at the same capped speed as in a one-shot pour.  18 % less CPU time on a
       # 4,807-grain column of this height; at this scale no saving is measurable
@@ -69,9 +70,10 @@ points:                         # the paper's ten: one orifice per case, its fiv
       silo_radius: 0.161
       contact: {kn: 578700.0, kt: 165342.86, gamma_n: 0.5103, gamma_t: 0.3402}
       # 0.2 m (sized at phi = 0.6; 1.3 orifice diameters), not the paper's four silo diameters
-      # (1.29 m: 6.4 x the grains, a 2.5 x longer pour, about 5 core-hours); the stiff run at
-      # 0.4 m beside the ten (extra B_fill_high, above the 1.2 silo diameters at which the
-      # Janssen effect screens the fill height) measures what the height does to W
+      # (1.29 m: 6.4 x the grains, a 2.5 x longer pour; its cost: docs/results.md, Case B's
+      # grains); the stiff run at 0.4 m beside the ten (extra B_fill_high, above the 1.2 silo
+      # diameters at which the Janssen effect screens the fill height) measures what the
+      # height does to W
       fill_height: 0.2
       # rate bins of 0.12 s, as for the paper's k_n (>= 60 crossings each at the pure coarse
       # grains' rate); max_time well above the longest run (pure coarse: about 12 s)
@@ -87,6 +89,7 @@ extra:                          # beside the ten, at one chi_f of case B: fill h
   B_fill_high:
     label: case B, stiff grains, fill height 0.4 m
     point: B                    # the spec of this point, with the keys below merged over it
+    seeds: [1]
     chi_f: 0.16
     spec: {fill_height: 0.4}
   B_soft:
@@ -94,6 +97,7 @@ extra:                          # beside the ten, at one chi_f of case B: fill h
     # 0.8 of the radius: the fines' overlaps under coarse grains (above)
     label: case B, paper's k_n = 2000 N/m
     point: B
+    seeds: [1]
     chi_f: 0.16
     # Filled as before (settled at the default 1e-4 m g r, at the discharge's time step): the
     # stiff grains' fill levers were not measured on these soft ones, which ring after landing
@@ -104,11 +108,13 @@ extra:                          # beside the ten, at one chi_f of case B: fill h
   B_soft_coarse:
     label: case B, paper's k_n = 2000 N/m, pure coarse
     point: B
+    seeds: [1]
     chi_f: 0.0
     spec: *soft
   B_soft_fill_low:
     label: case B, paper's k_n = 2000 N/m, fill height 0.1 m
     point: B
+    seeds: [1]
     chi_f: 0.16
     spec: {<<: *soft, fill_height: 0.1}
 analysis:

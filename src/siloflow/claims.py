@@ -289,11 +289,12 @@ def phi_b_range(col: Column):
 
 # --------------------------------------------------------------------------- Fig. 4 and 8
 def _collapse_scatter(col: Column):
-    """Relative scatter of one run's W: the seeds' own (the median over cells of SD / mean)
-    where the column has two seeds or more, else the column's w_scatter."""
+    """Relative scatter of one run's W: the seeds' own where the column has two seeds or more
+    (the cells' variances over seeds, relative, pooled: unbiased for few seeds, where a median
+    of SDs is not), else the column's w_scatter."""
     if len(col.seeds) >= 2:
-        rel = [g.W.std(ddof=1) / g.W.mean() for _, g in col.runs.groupby(["case", "chi_f", "R"]) if len(g) >= 2]
-        return float(np.median(rel)) if rel else math.nan
+        var = [g.W.var(ddof=1) / g.W.mean() ** 2 for _, g in col.runs.groupby(["case", "chi_f", "R"]) if len(g) >= 2]
+        return float(math.sqrt(np.mean(var))) if var else math.nan
     return col.w_scatter
 
 

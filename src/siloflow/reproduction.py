@@ -141,8 +141,8 @@ def _seed_summary(claim, seeds: dict) -> str:
 
 def _verdict_text(name, m, seed_summary="") -> str:
     text = f"{name}: {m.outcome.verdict} ({m.outcome.statistic})"
-    if seed_summary:
-        verdicts = {p.split(" ", 1)[1] for p in seed_summary.split(", ")}
+    verdicts = {p.split(" ", 1)[1] for p in seed_summary.split(", ")} if seed_summary else set()
+    if verdicts - {"-"}:
         text += f"; every seed {verdicts.pop()}" if len(verdicts) == 1 else f"; by seed: {seed_summary}"
     return text
 
