@@ -126,7 +126,9 @@ def points_calibration(path: pathlib.Path, k=None) -> Calibration:
     threads = int(config.get("threads_per_simulation", 1))
     specs = {r["name"]: r["spec"] for r in paper_points_table(config) if r["group"] == r["point"]}
     table = pd.read_csv(path, comment="#")
-    table = table[table["name"].isin(specs)]
+    # the first seed's jobs: the reduction's README names the seeds whose job seconds are
+    # timings (run alone, two 1-thread jobs at a time)
+    table = table[table["name"].isin(specs) & (table["seed"] == table["seed"].min())]
     amp, speed, fill = {}, {}, {}
     for (case, chi), g in table.groupby(["case", "chi_f"]):
         key = _key(case, chi)

@@ -24,7 +24,7 @@ def calibration():
 @pytest.fixture(scope="module")
 def points():
     table = pd.read_csv(POINTS_CSV, comment="#")
-    return table[table.group == table.point]
+    return table[(table.group == table.point) & (table.seed == table.seed.min())]
 
 
 def point_as_campaign(row, **discharge) -> dict:

@@ -57,6 +57,8 @@ def _parser():
                                    "concatenated, comparison.csv remade, the datasets joined along seed.")
     m.add_argument("out", help="folder to write (created)")
     m.add_argument("folders", nargs="+", help="reduction folders (e.g. reference/paper_points results/paper_points)")
+    m.add_argument("--config", metavar="YAML", help="the paper-points config the merged runs belong to, recorded in "
+                                                    "the provenance (default: the first folder's)")
     r = sub.add_parser("reproduction-table", help="the README's reproduction table (Markdown) of a reproduction.csv",
                        description="One Markdown line per claim in REPRODUCTION (results/"
                                    "reproduction.csv): the paper's value, the rule, the default campaign's and "
@@ -118,10 +120,15 @@ def _compare_points(args) -> int:
 
 
 def _merge_points(args) -> int:
+    import pathlib
+
+    import yaml
+
     from .paper_points import merge_reductions
     try:
-        points = merge_reductions(args.folders, args.out)
-    except (OSError, ValueError, KeyError) as exc:
+        config = yaml.safe_load(pathlib.Path(args.config).read_text()) if args.config else None
+        points = merge_reductions(args.folders, args.out, config)
+    except (OSError, ValueError, KeyError, yaml.YAMLError) as exc:
         print(f"siloflow: error: merge-points: {exc}", file=sys.stderr)
         return 2
     print(f"{args.out}: {len(points)} runs, seeds {sorted(points.seed.unique().tolist())}")

@@ -249,12 +249,14 @@ def read_reference(folder, groups=("A", "B")) -> PaperPoints:
     return PaperPoints(read_table(folder / "points.csv"), datasets)
 
 
-def merge_reductions(folders, out) -> pd.DataFrame:
+def merge_reductions(folders, out, config: dict | None = None) -> pd.DataFrame:
     """One paper-points reduction of several, each of other seeds of the same points (e.g. the
     shipped seed 1 and a rebuilt seed 2): points.csv concatenated, comparison.csv remade from
     it (rows in the order of the folders, as a config's run table orders its seeds), each
     group's points_<group>.nc joined along seed (a group in one folder only is copied).
-    The merged CSVs carry this call's provenance and each input's as 'input_<i>_<key>' lines.
+    The merged CSVs carry this call's provenance, with ``config`` (the paper-points config the
+    merged runs belong to; default: the first input's) as its config, and each input's as
+    'input_<i>_<key>' lines.
     Raises ValueError naming a run present in two folders, or a folder without points.csv.
     Returns the merged points table."""
     import json
@@ -276,7 +278,8 @@ def merge_reductions(folders, out) -> pd.DataFrame:
         extra[f"input_{i}_folder"] = str(f)
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    config = {"merged": [str(f) for f in folders]}
+    if config is None:
+        config = json.loads(provenance_lines(folders[0] / "points.csv").get("config", "{}"))
     groups = sorted({p.name[len("points_"):-3] for f in folders for p in f.glob("points_*.nc")})
     for g in groups:
         parts = []
