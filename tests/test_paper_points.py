@@ -437,3 +437,38 @@ def test_compare_points_command_writes_the_table_with_both_provenances(tmp_path,
     assert set(table.name) == {"r0", "r1", "all"}
     assert main(["compare-points", str(a), str(tmp_path / "missing.csv")]) == 2
     assert "siloflow: error: compare-points" in capsys.readouterr().err
+
+
+def test_merge_points_joins_seeds_and_refuses_a_run_twice(tmp_path, capsys):
+    """`siloflow merge-points`: a second seed's reduction (here seed 1's ten points relabelled
+    as seed 2) joins the first along seed, rows in the folders' order, the config recorded; the
+    same reduction twice is refused in one line naming the runs (exit code 2)."""
+    from silodem.provenance import write_csv_atomic
+    from siloflow.cli import main
+    from siloflow.io import provenance_lines, read_table
+
+    first = tmp_path / "s1"
+    first.mkdir()
+    t = read_table(REF / "points.csv")
+    one = t[(t.seed == 1) & t.group.isin(["A", "B"])]
+    write_csv_atomic(one, first / "points.csv", {"seeds": [1]})
+    second = tmp_path / "s2"
+    second.mkdir()
+    write_csv_atomic(one.assign(seed=2, name=one.name.str.replace("_s1", "_s2")), second / "points.csv", {"seeds": [1]})
+    for g in ("A", "B"):
+        with xr.open_dataset(REF / f"points_{g}.nc") as ds:
+            s1 = ds.sel(seed=[1]).load()
+        s1.to_netcdf(first / f"points_{g}.nc")
+        s1.assign_coords(seed=[2]).to_netcdf(second / f"points_{g}.nc")
+    out = tmp_path / "out"
+    assert main(["merge-points", str(out), str(first), str(second), "--config", str(ROOT / "config/paper_points.yaml")]) == 0
+    merged = read_table(out / "points.csv")
+    assert list(merged.name) == list(one.name) + [n.replace("_s1", "_s2") for n in one.name]
+    with xr.open_dataset(out / "points_A.nc") as ds:
+        assert list(ds.seed.values) == [1, 2]
+        np.testing.assert_array_equal(ds.W.sel(seed=1).values, ds.W.sel(seed=2).values)
+    assert '"seeds": [1, 2]' in provenance_lines(out / "points.csv")["config"]
+    capsys.readouterr()
+    assert main(["merge-points", str(tmp_path / "bad"), str(first), str(first)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "in more than one of the reductions" in err[0]
