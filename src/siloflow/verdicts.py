@@ -93,7 +93,7 @@ def positive_rule(value, error, resolution=math.inf) -> Outcome | None:
 
 
 def pair_pulls(values, errors, tolerance=0.0, relative=False):
-    """(largest pull, level, median pair error, number of pairs) over every pair of the finite
+    """(largest pull, median pair error, number of pairs) over every pair of the finite
     ``values`` with ``errors``: pull = max(|x_i - x_j| - tol, 0) / hypot(e_i, e_j), where tol
     is ``tolerance`` (times the pair's mean value if ``relative``); the median pair error is
     relative to the pair's mean value if ``relative``.  None with fewer than two values."""
@@ -108,44 +108,37 @@ def pair_pulls(values, errors, tolerance=0.0, relative=False):
         err = math.hypot(e[i], e[j])
         pulls.append(max(abs(v[i] - v[j]) - tolerance * scale, 0.0) / err)
         errs.append(err / scale)
-    return max(pulls), pair_level(len(pulls)), float(np.median(errs)), len(pulls)
+    return max(pulls), float(np.median(errs)), len(pulls)
 
 
-def _pairs(n: int) -> str:
-    return "1 pair" if n == 1 else f"{n} pairs"
+def _pair_rule(groups, tolerance, resolution, relative, above: str, below: str) -> Outcome | None:
+    """The same and different rules: the largest pairwise pull over every group against the
+    level for all their pairs gives ``above`` beyond it, else NOT_RESOLVED where the median
+    pair error exceeds ``resolution``, else ``below``."""
+    res = [p for p in (pair_pulls(v, e, tolerance, relative) for v, e in groups) if p is not None]
+    if not res:
+        return None
+    n = sum(p[2] for p in res)
+    largest, level, med = max(p[0] for p in res), pair_level(n), float(np.median([p[1] for p in res]))
+    text = f"largest pair pull {largest:.1f} of {level:.2f} ({'1 pair' if n == 1 else f'{n} pairs'})"
+    if largest > level:
+        return Outcome(above, text)
+    if med > resolution:
+        return Outcome(NOT_RESOLVED, text + f"; pair error {med:.2g}{' (relative)' if relative else ''} > "
+                                            f"{resolution:g}")
+    return Outcome(below, text)
 
 
 def same_rule(groups, tolerance=0.0, resolution=math.inf, relative=False) -> Outcome | None:
     """Values the paper says are the same (module doc).  ``groups``: a list of (values,
     errors), each compared within itself (e.g. one group per orifice radius); the level counts
     the pairs of every group.  None without a group of two values."""
-    res = [p for p in (pair_pulls(v, e, tolerance, relative) for v, e in groups) if p is not None]
-    if not res:
-        return None
-    n = sum(p[3] for p in res)
-    worst, level, med = max(p[0] for p in res), pair_level(n), float(np.median([p[2] for p in res]))
-    unit = " (relative)" if relative else ""
-    text = f"largest pair pull {worst:.1f} of {level:.2f} ({_pairs(n)})"
-    if worst > level:
-        return Outcome(DIFFERS, text)
-    if med > resolution:
-        return Outcome(NOT_RESOLVED, text + f"; pair error {med:.2g}{unit} > {resolution:g}")
-    return Outcome(AGREES, text)
+    return _pair_rule(groups, tolerance, resolution, relative, DIFFERS, AGREES)
 
 
 def different_rule(groups, resolution=math.inf) -> Outcome | None:
     """Values the paper says differ (module doc); ``groups`` as for ``same_rule``."""
-    res = [p for p in (pair_pulls(v, e) for v, e in groups) if p is not None]
-    if not res:
-        return None
-    n = sum(p[3] for p in res)
-    worst, level, med = max(p[0] for p in res), pair_level(n), float(np.median([p[2] for p in res]))
-    text = f"largest pair pull {worst:.1f} of {level:.2f} ({_pairs(n)})"
-    if worst > level:
-        return Outcome(AGREES, text)
-    if med > resolution:
-        return Outcome(NOT_RESOLVED, text + f"; pair error {med:.2g} > {resolution:g}")
-    return Outcome(DIFFERS, text)
+    return _pair_rule(groups, 0.0, resolution, False, AGREES, DIFFERS)
 
 
 def bound_rule(value, limit, what="") -> Outcome | None:
